@@ -1,0 +1,90 @@
+"""The LAMMPS environment of this Python installation: MPI library, plugin, mpirun.
+
+The PyPI ``lammps`` wheel needs ``libmpi.so.12`` from the ``mpich`` wheel, but its RPATH
+does not point there, so ``lammps()`` fails unless that library is loaded first. The
+``lmp`` console script reads the ``lammps.plugins`` entry points, ``import lammps`` does
+not; this module does both jobs for Python users. It is imported by the package, so
+``import lammps_susp`` is enough for ``lammps()`` to work and to know ``sph/adami``.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import os
+from functools import lru_cache
+from importlib import metadata
+from pathlib import Path
+
+PLUGIN_DIR = Path(__file__).resolve().parent / "plugins"
+PLUGIN_FILE = PLUGIN_DIR / "suspplugin.so"
+
+
+def plugin_dir() -> str:
+    """Entry point of the ``lammps.plugins`` group: the folder holding our plugin."""
+    return str(PLUGIN_DIR)
+
+
+def _mpich_file(name: str) -> Path | None:
+    try:
+        files = metadata.files("mpich") or []
+    except metadata.PackageNotFoundError:
+        return None
+    for entry in files:
+        if Path(str(entry)).name == name:
+            return Path(entry.locate()).resolve()
+    return None
+
+
+@lru_cache(maxsize=None)
+def mpi_library() -> Path | None:
+    """``libmpi.so.12`` of the mpich wheel, or None when that wheel is not installed."""
+    return _mpich_file("libmpi.so.12")
+
+
+@lru_cache(maxsize=None)
+def mpirun() -> Path | None:
+    """The ``mpirun`` launcher of the mpich wheel."""
+    return _mpich_file("mpirun")
+
+
+def mpi_include_dir() -> Path | None:
+    """Folder with ``mpi.h`` of the mpich wheel (used when building the plugin)."""
+    header = _mpich_file("mpi.h")
+    return header.parent if header else None
+
+
+_prepared = False
+
+
+def prepare() -> None:
+    """Load the MPI library globally and put our plugin folder on LAMMPS_PLUGIN_PATH.
+
+    Idempotent; must run before the first ``lammps()`` instance is created.
+    """
+    global _prepared
+    if _prepared:
+        return
+    lib = mpi_library()
+    if lib is not None:
+        ctypes.CDLL(str(lib), mode=ctypes.RTLD_GLOBAL)
+        lib_dir = str(lib.parent)
+        # child processes (lmp, mpirun ranks) find it the same way
+        paths = [p for p in os.environ.get("LD_LIBRARY_PATH", "").split(":") if p]
+        if lib_dir not in paths:
+            os.environ["LD_LIBRARY_PATH"] = ":".join(paths + [lib_dir])
+    if PLUGIN_FILE.exists():
+        paths = [p for p in os.environ.get("LAMMPS_PLUGIN_PATH", "").split(":") if p]
+        if str(PLUGIN_DIR) not in paths:
+            os.environ["LAMMPS_PLUGIN_PATH"] = ":".join([str(PLUGIN_DIR)] + paths)
+    _prepared = True
+
+
+def plugin_available() -> bool:
+    return PLUGIN_FILE.exists()
+
+
+def lammps_wheel_version() -> str:
+    try:
+        return metadata.version("lammps")
+    except metadata.PackageNotFoundError:
+        return "unknown"

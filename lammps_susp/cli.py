@@ -1,0 +1,148 @@
+"""The ``lammps-susp`` command.
+
+Exit status: 0 success, 1 the run failed (LAMMPS error, interrupted), 2 bad input (scene,
+arguments, output folder), 130 interrupted by Ctrl-C. Errors are one line, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .errors import LammpsRunError, OutputExistsError, SceneError, SetupError, SuspError
+
+BUILTIN_SCENE = Path(__file__).resolve().parent / "data" / "couette.toml"
+
+EPILOG = {
+    "run": """examples:
+  lammps-susp run                               small built-in Couette flow, a few seconds
+  lammps-susp run scene.toml -o out/couette     run a scene into out/couette
+  lammps-susp run scene.toml -o out/c --np 2    the same on 2 MPI ranks
+""",
+    "render": """examples:
+  lammps-susp render scene.toml > in.lmp && lmp -in in.lmp
+""",
+    "info": """examples:
+  lammps-susp info
+""",
+}
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit status 2
+        print(f"{self.prog}: error: {message} (see {self.prog} --help)", file=sys.stderr)
+        raise SystemExit(2)
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a whole number >= 1, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be a whole number >= 1, got {text!r}")
+    return value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="lammps-susp", description="Fully resolved SPH suspensions on LAMMPS.",
+                     formatter_class=argparse.RawDescriptionHelpFormatter,
+                     epilog="run 'lammps-susp COMMAND --help' for a command's options")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    p = sub.add_parser("run", help="simulate a scene", epilog=EPILOG["run"],
+                       formatter_class=argparse.RawDescriptionHelpFormatter,
+                       description="Simulate a scene file (TOML). Without a scene, runs a small "
+                                   "built-in Couette flow.")
+    p.add_argument("scene", nargs="?", help="scene file (default: built-in Couette scene)")
+    p.add_argument("-o", "--output", help="output folder (default: a new runs/NAME-NNN)")
+    p.add_argument("--np", type=_positive_int, default=1, help="MPI ranks (default 1)")
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace the results of an earlier run in the output folder")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+    p = sub.add_parser("render", help="print the LAMMPS input of a scene", epilog=EPILOG["render"],
+                       formatter_class=argparse.RawDescriptionHelpFormatter,
+                       description="Print the LAMMPS input of a scene; it runs unchanged with "
+                                   "lmp and writes its outputs into the current folder.")
+    p.add_argument("scene", nargs="?", help="scene file (default: built-in Couette scene)")
+
+    sub.add_parser("info", help="show the installation (LAMMPS, plugin, mpirun)",
+                   epilog=EPILOG["info"], formatter_class=argparse.RawDescriptionHelpFormatter)
+    return parser
+
+
+def _default_output(name: str) -> Path:
+    base = Path("runs")
+    for k in range(1, 10000):
+        candidate = base / f"{name}-{k:03d}"
+        if not candidate.exists():
+            return candidate
+    raise OutputExistsError(f"no free output folder {base}/{name}-NNN: pass -o")
+
+
+def _cmd_run(args) -> int:
+    from .plan import prepare
+    from .runner import run
+
+    plan = prepare(args.scene or BUILTIN_SCENE)
+    out = Path(args.output) if args.output else _default_output(plan.scene.name)
+    result = run(plan.scene, out, np=args.np, overwrite=args.overwrite,
+                 progress=not args.no_progress)
+    s = result.summary
+    print(f"{s['scene']}: {s['n_steps']} steps of {s['dt']:.4g} s, {s['n_particles']['total']} "
+          f"particles, {s['n_ranks']} rank(s), {s['wall_time_s']:.1f} s, "
+          f"{s['atom_steps_per_s'] / 1e6:.3f} M atom-steps/s -> {out}")
+    return 0
+
+
+def _cmd_render(args) -> int:
+    from .plan import prepare
+    from .render import render_input
+
+    sys.stdout.write(render_input(prepare(args.scene or BUILTIN_SCENE)))
+    return 0
+
+
+def _cmd_info(_args) -> int:
+    from . import __version__, _env
+
+    _env.prepare()
+    from lammps import lammps
+
+    lmp = lammps(cmdargs=["-nocite", "-log", "none", "-screen", "none"])
+    try:
+        styles = [s for s in lmp.available_styles("pair") if s.startswith("sph/adami")]
+        print(f"lammps-susp {__version__}")
+        print(f"LAMMPS {lmp.version()} (wheel {_env.lammps_wheel_version()}), "
+              f"OPENMP {'yes' if lmp.has_package('OPENMP') else 'no'}")
+        print(f"plugin: {_env.PLUGIN_FILE} ({'loaded: ' + ', '.join(styles) if styles else 'NOT loaded'})")
+        print(f"mpirun: {_env.mpirun()}")
+        return 0 if styles else 1
+    finally:
+        lmp.close()
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return 2
+    handler = {"run": _cmd_run, "render": _cmd_render, "info": _cmd_info}[args.command]
+    try:
+        return handler(args)
+    except (SceneError, OutputExistsError) as err:
+        print(f"lammps-susp: error: {err}", file=sys.stderr)
+        return 2
+    except (LammpsRunError, SetupError, SuspError) as err:
+        print(f"lammps-susp: error: {err}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("lammps-susp: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

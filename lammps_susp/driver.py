@@ -1,0 +1,156 @@
+"""Drive one LAMMPS run from a prepared output folder (``input.lmp`` + ``job.json``).
+
+Runs on every MPI rank the same way (``python -m lammps_susp.driver OUT`` under mpirun, or
+in-process for one rank); rank 0 shows the progress and writes ``profile.csv`` and
+``summary.json``. The run is split into chunks of steps so that progress can be shown and
+an interrupt (Ctrl-C) ends it cleanly between chunks; dumps and averages are keyed on the
+timestep, so chunking changes no result.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from pathlib import Path
+
+from . import _env, outputs
+from .errors import LammpsRunError, SetupError
+
+RUN_MARKER = "# ---- run\n"
+#: progress updates per run (chunks of steps; identical on every rank)
+PROGRESS_UPDATES = 200
+
+
+def split_run(text: str) -> str:
+    """The input without its final run section."""
+    head, sep, _ = text.rpartition(RUN_MARKER)
+    if not sep:
+        raise LammpsRunError(f"input has no '{RUN_MARKER.strip()}' section")
+    return head
+
+
+class _Progress:
+    """A progress bar of simulated time, steps/s and time left (rank 0, terminals only)."""
+
+    def __init__(self, enabled: bool, name: str, n_steps: int, dt: float):
+        self.bar = None
+        self.name, self.dt, self.n_steps = name, dt, n_steps
+        if enabled:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=n_steps, unit=" step", file=sys.stderr, dynamic_ncols=True,
+                            smoothing=0.3, bar_format="{desc} {percentage:3.0f}%|{bar:24}| "
+                                                      "[{elapsed}<{remaining}, {rate_fmt}]")
+            self.update(0)
+
+    def update(self, steps_done: int) -> None:
+        if self.bar is None:
+            return
+        self.bar.n = steps_done
+        self.bar.set_description_str(
+            f"{self.name}: t = {steps_done * self.dt:.4g}/{self.n_steps * self.dt:.4g} s",
+            refresh=False)
+        self.bar.refresh()
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+#: set by the parent process of an MPI run when its terminal can show a progress bar
+PROGRESS_ENV = "LAMMPS_SUSP_PROGRESS"
+
+
+def execute(out: str | Path, progress: bool = True) -> dict:
+    """Run the job prepared in ``out``; returns the summary (also in summary.json).
+
+    ``progress``: show a bar on stderr (rank 0 only).
+    """
+    out = Path(out).resolve()
+    job = outputs.read_json(out / outputs.JOB)
+    setup_text = split_run((out / outputs.INPUT).read_text())
+
+    _env.prepare()
+    if not _env.plugin_available():
+        raise SetupError(f"plugin {_env.PLUGIN_FILE} is missing: reinstall lammps-susp")
+    from lammps import lammps
+
+    lmp = lammps(cmdargs=["-nocite", "-screen", "none", "-log", str(out / outputs.LOG),
+                          "-var", "out", str(out)])
+    me = lmp.extract_setting("world_rank")
+    n_ranks = lmp.extract_setting("world_size")
+    n_steps, dt = job["n_steps"], job["dt"]
+    status, done, loop_seconds = "ok", 0, 0.0
+    natoms = 0
+    bar = _Progress(progress and me == 0, job["scene"], n_steps, dt)
+    try:
+        if "sph/adami" not in lmp.available_styles("pair"):
+            raise SetupError("LAMMPS did not load pair style sph/adami from "
+                             f"{_env.PLUGIN_DIR}: reinstall lammps-susp")
+        lmp.commands_string(setup_text)
+        natoms = int(lmp.get_natoms())
+        if natoms != job["n_particles"]["total"]:
+            raise LammpsRunError(f"LAMMPS created {natoms} particles, the geometry has "
+                                 f"{job['n_particles']['total']}")
+        # the same chunks on every rank: a fixed number of progress updates per run
+        chunk = max(1, -(-n_steps // PROGRESS_UPDATES))
+        start = time.perf_counter()
+        while done < n_steps:
+            n = min(chunk, n_steps - done)
+            first, last = done == 0, done + n == n_steps
+            lmp.command(f"run {n} pre {'yes' if first else 'no'} post {'yes' if last else 'no'}")
+            done += n
+            bar.update(done)
+        loop_seconds = time.perf_counter() - start
+    except KeyboardInterrupt:
+        status = f"interrupted at step {done} of {n_steps}"
+    except SetupError:
+        raise
+    except Exception as err:  # LAMMPS errors arrive as plain exceptions
+        status = f"LAMMPS error at step {done}: {str(err).strip()}"
+    finally:
+        bar.close()
+        version = str(lmp.version())
+        lmp.close()
+
+    summary = {
+        "scene": job["scene"],
+        "status": status,
+        "n_particles": job["n_particles"],
+        "n_steps": done,
+        "n_steps_planned": n_steps,
+        "dt": dt,
+        "end_time": done * dt,
+        "output_interval": job["output_interval"],
+        "wall_time_s": loop_seconds,
+        "atom_steps_per_s": natoms * done / loop_seconds if loop_seconds > 0 else 0.0,
+        "n_ranks": n_ranks,
+        "lammps_version": version,
+        "lammps_wheel": _env.lammps_wheel_version(),
+        **{k: v for k, v in job.items() if k not in ("scene", "n_particles", "n_steps", "dt",
+                                                      "output_interval")},
+    }
+    if me == 0:
+        raw = out / outputs.PROFILE_RAW
+        if raw.exists():
+            summary["n_outputs"] = outputs.write_profile_csv(raw, out / outputs.PROFILE, dt)
+        outputs.write_json(out / outputs.SUMMARY, summary)
+    return summary
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if len(argv) != 1:
+        print("usage: python -m lammps_susp.driver OUTPUT_FOLDER", file=sys.stderr)
+        return 2
+    try:
+        summary = execute(argv[0], progress=os.environ.get(PROGRESS_ENV) == "1")
+    except (SetupError, LammpsRunError) as err:
+        print(f"lammps-susp: {err}", file=sys.stderr)
+        return 1
+    return 0 if summary["status"] == "ok" else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,40 @@
+"""The Wendland C4 kernel of the model and its sums on the simple cubic lattice (NumPy).
+
+Same formulas as the C++ pair style (custom_src/pair_sph_adami.cpp); the tests check both.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+#: kernel support radius in lattice spacings (paper: kappa h = 3.4 dx)
+SUPPORT_FACTOR = 3.4
+#: wall thickness in lattice layers: the smallest whole number >= the support
+WALL_LAYERS = int(np.ceil(SUPPORT_FACTOR))
+
+
+def w(r, support: float):
+    """Wendland C4 kernel W(r) [1/m^3]; 495/(32 pi R^3) (1-q)^6 (1 + 6q + 35/3 q^2), q = r/R."""
+    q = np.asarray(r, dtype=float) / support
+    a = np.clip(1.0 - q, 0.0, None)
+    return 495.0 / (32.0 * np.pi * support**3) * a**6 * (1.0 + 6.0 * q + 35.0 / 3.0 * q * q)
+
+
+def dw(r, support: float):
+    """dW/dr [1/m^4]; -495/(32 pi R^4) (56/3) q (1-q)^5 (1 + 5q)."""
+    q = np.asarray(r, dtype=float) / support
+    a = np.clip(1.0 - q, 0.0, None)
+    return -495.0 / (32.0 * np.pi * support**4) * (56.0 / 3.0) * q * a**5 * (1.0 + 5.0 * q)
+
+
+def lattice_offsets(spacing: float, support: float) -> np.ndarray:
+    """Offsets (m) of all simple cubic lattice sites within the support, the origin included."""
+    n = int(np.ceil(support / spacing))
+    k = np.arange(-n, n + 1)
+    grid = np.stack(np.meshgrid(k, k, k, indexing="ij"), axis=-1).reshape(-1, 3) * spacing
+    return grid[np.linalg.norm(grid, axis=1) < support]
+
+
+def lattice_number_density(spacing: float, support: float) -> float:
+    """n0 = sum_j W(|x_j|) over the full sc lattice [1/m^3] (= 1.0009/dx^3 for R = 3.4 dx)."""
+    return float(w(np.linalg.norm(lattice_offsets(spacing, support), axis=1), support).sum())

@@ -1,0 +1,115 @@
+"""Run a scene: prepare the output folder, render the input, drive LAMMPS on 1 or N ranks."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+from . import _env, driver, outputs
+from .errors import LammpsRunError, SceneError, SetupError
+from .plan import Plan, prepare
+from .render import render_input
+from .scene import Scene
+
+
+@dataclass(frozen=True)
+class RunResult:
+    out: Path  #: the output folder
+    summary: dict  #: the content of summary.json
+
+    @property
+    def profile_path(self) -> Path:
+        return self.out / outputs.PROFILE
+
+    def profile(self):
+        """profile.csv as a pandas DataFrame (time, z, vx)."""
+        import pandas as pd
+
+        return pd.read_csv(self.profile_path)
+
+
+def job_description(plan: Plan) -> dict:
+    """What the driver needs, and the derived parameters worth keeping in summary.json."""
+    scene, geo, num = plan.scene, plan.geometry, plan.numerics
+    counts = geo.counts
+    return {
+        "scene": scene.name,
+        "scene_source": scene.source,
+        "n_particles": {"total": geo.n_particles, **counts},
+        "n_steps": num.n_steps,
+        "dt": num.dt,
+        "output_every": num.output_every,
+        "output_interval": num.output_interval,
+        "end_time_planned": num.end_time,
+        "spacing": geo.spacing,
+        "support": geo.support,
+        "box": [list(b) for b in geo.box],
+        "height": geo.height,
+        "mass": num.mass,
+        "rest_density": num.rest_density,
+        "viscosity": num.viscosity,
+        "sound_speed": num.sound_speed,
+        "sound_speed_reason": num.sound_speed_reason,
+        "background_pressure": num.background_pressure,
+        "reference_velocity": num.reference_velocity,
+        "mach": num.mach,
+        "dt_limits": num.dt_limits,
+        "dt_limited_by": num.dt_limited_by,
+        "wall_velocity": {"top": list(scene.walls.top), "bottom": list(scene.walls.bottom)},
+        "body_force": list(scene.body_force),
+        "lammps_susp_version": _package_version(),
+    }
+
+
+def _package_version() -> str:
+    from . import __version__
+
+    return __version__
+
+
+def run(scene: Scene | str | Path, out: str | Path, *, np: int = 1, overwrite: bool = False,
+        progress: bool = True) -> RunResult:
+    """Simulate a scene into the folder ``out`` with ``np`` MPI ranks.
+
+    Raises SceneError for a bad scene, OutputExistsError when ``out`` holds an earlier run
+    (unless ``overwrite``), LammpsRunError when LAMMPS fails (summary.json says why).
+    """
+    if not isinstance(np, int) or isinstance(np, bool) or np < 1:
+        raise SceneError(f"number of MPI ranks must be a whole number >= 1, got {np!r}")
+    plan = prepare(scene)
+    out = Path(out)
+    outputs.prepare_folder(out, overwrite)
+    (out / outputs.INPUT).write_text(render_input(plan))
+    source = Path(plan.scene.source)
+    if source.is_file():
+        shutil.copyfile(source, out / outputs.SCENE_COPY)
+    outputs.write_json(out / outputs.JOB, job_description(plan))
+
+    progress = progress and sys.stderr.isatty()
+    if np == 1:
+        summary = driver.execute(out, progress=progress)
+    else:
+        summary = _run_mpi(out, np, progress)
+    if summary["status"] != "ok":
+        raise LammpsRunError(f"run in '{out}' stopped: {summary['status']}")
+    return RunResult(out=out, summary=summary)
+
+
+def _run_mpi(out: Path, np: int, progress: bool) -> dict:
+    launcher = _env.mpirun()
+    if launcher is None:
+        raise SetupError("mpirun of the mpich wheel not found: install lammps[mpi]")
+    _env.prepare()  # LD_LIBRARY_PATH for the ranks
+    cmd = [str(launcher), "-np", str(np), sys.executable, "-m", "lammps_susp.driver", str(out)]
+    env = dict(os.environ, **{driver.PROGRESS_ENV: "1" if progress else "0"})
+    proc = subprocess.run(cmd, env=env)
+    summary_path = out / outputs.SUMMARY
+    if not summary_path.exists():
+        raise LammpsRunError(f"the {np}-rank run in '{out}' ended (exit status "
+                             f"{proc.returncode}) without writing {outputs.SUMMARY}; see "
+                             f"{out / outputs.LOG}")
+    return outputs.read_json(summary_path)
