@@ -1,0 +1,77 @@
+"""Shared fixtures. The tests run against the installed package (pip install .)."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import lammps_susp
+from lammps_susp import _env
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLES = ROOT / "examples"
+
+
+def pytest_configure(config):
+    if not _env.plugin_available():
+        raise pytest.UsageError(f"lammps-susp plugin missing at {_env.PLUGIN_FILE}: install the "
+                                "package with 'pip install .' before running the tests")
+
+
+@pytest.fixture
+def new_lammps():
+    """Factory of LAMMPS instances (quiet), all closed at the end of the test."""
+    from lammps import lammps
+
+    made = []
+
+    def make():
+        lmp = lammps(cmdargs=["-nocite", "-log", "none", "-screen", "none"])
+        made.append(lmp)
+        return lmp
+
+    yield make
+    for lmp in made:
+        lmp.close()
+
+
+def cli_command() -> list[str]:
+    """The installed lammps-susp console script (next to this Python), or the module."""
+    script = Path(sys.executable).parent / "lammps-susp"
+    return [str(script)] if script.exists() else [sys.executable, "-m", "lammps_susp.cli"]
+
+
+def run_cli(*args, cwd=None, timeout=300) -> subprocess.CompletedProcess:
+    return subprocess.run(cli_command() + [str(a) for a in args], cwd=cwd, capture_output=True,
+                          text=True, timeout=timeout)
+
+
+def mpirun_command(np: int) -> list[str]:
+    launcher = _env.mpirun()
+    if launcher is None:
+        pytest.skip("mpirun of the mpich wheel not installed")
+    return [str(launcher), "-np", str(np)]
+
+
+def lmp_executable() -> str:
+    exe = shutil.which("lmp", path=str(Path(sys.executable).parent)) or shutil.which("lmp")
+    if exe is None:
+        pytest.skip("lmp console script not found")
+    return exe
+
+
+@pytest.fixture
+def clean_env():
+    """Environment for child processes without our MPI/plugin preparation."""
+    env = dict(os.environ)
+    env.pop("LAMMPS_PLUGIN_PATH", None)
+    env.pop("LD_LIBRARY_PATH", None)
+    return env
+
+
+__all__ = ["lammps_susp"]

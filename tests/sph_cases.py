@@ -1,0 +1,182 @@
+"""Small fixed particle configurations for testing pair style sph/adami, and an independent
+all-pairs NumPy implementation of the model (model.md) to check its forces against.
+
+Also used as a script under mpirun (tests/test_pair_sph_adami.py): it then writes the
+forces of a configuration, gathered by atom ID, into an .npz file.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+
+from lammps_susp.kernel import dw, w
+
+# types: 1 fluid, 2 solid (walls and an interior "body" cluster), 3 a second fluid
+FLUID, SOLID, FLUID2 = 1, 2, 3
+PARAMS = {
+    "rho0": 1000.0, "c": 0.1, "mu": 0.1, "mu2": 0.04, "p0": 0.5,
+    "gravity": (0.3, -0.1, -9.81), "dx": 1.0e-3,
+}
+
+
+def channel_config(nx=8, ny=8, fluid_layers=8, wall_layers=4, seed=7, jitter=0.12):
+    """A periodic channel (x, y) with walls in z, jittered positions, random velocities,
+    a solid cluster inside the fluid and a layer of the second fluid type."""
+    rng = np.random.default_rng(seed)
+    dx = PARAMS["dx"]
+    nz = fluid_layers + 2 * wall_layers
+    i, j, k = np.meshgrid(np.arange(nx), np.arange(ny), np.arange(nz), indexing="ij")
+    sites = np.stack([i.ravel(), j.ravel(), k.ravel()], axis=1)
+    x = (sites + 0.5) * dx
+    x[:, 2] -= wall_layers * dx
+    wall = (sites[:, 2] < wall_layers) | (sites[:, 2] >= wall_layers + fluid_layers)
+    centre = np.array([nx / 2, ny / 2, wall_layers + fluid_layers / 2]) - 0.5
+    body = np.linalg.norm(sites - centre, axis=1) < 1.3
+    types = np.full(len(x), FLUID)
+    types[sites[:, 2] == wall_layers + fluid_layers - 1] = FLUID2
+    types[wall | body] = SOLID
+    fluid = types != SOLID
+    x[fluid] += rng.uniform(-jitter, jitter, size=(fluid.sum(), 3)) * dx
+    v = np.zeros_like(x)
+    v[fluid] = rng.normal(0.0, 0.01, size=(fluid.sum(), 3))
+    top = wall & (sites[:, 2] >= wall_layers)
+    bottom = wall & (sites[:, 2] < wall_layers)
+    v[top, 0], v[bottom, 0] = 0.01, -0.01
+    v[body] = [0.002, 0.0, -0.001]
+    box = np.array([[0.0, nx * dx], [0.0, ny * dx],
+                    [-wall_layers * dx, (fluid_layers + wall_layers) * dx]])
+    return {"x": x, "v": v, "type": types, "box": box, "periodic": (True, True, False)}
+
+
+def mass():
+    return PARAMS["rho0"] * PARAMS["dx"] ** 3
+
+
+def support():
+    return 3.4 * PARAMS["dx"]
+
+
+def pair_style_command() -> str:
+    p = PARAMS
+    g = " ".join(repr(x) for x in p["gravity"])
+    return (f"pair_style sph/adami fluid {FLUID} {FLUID2} solid {SOLID} rho0 {p['rho0']} "
+            f"c {p['c']} mu {p['mu']} cutoff {support()!r} p0 {p['p0']} gravity {g}")
+
+
+def setup_lammps(lmp, config, newton="on"):
+    """Load a configuration into a LAMMPS instance and compute forces (run 0)."""
+    (xlo, xhi), (ylo, yhi), (zlo, zhi) = config["box"]
+    pbc = " ".join("p" if p else "f" for p in config["periodic"])
+    n = len(config["x"])
+    lmp.commands_string(f"""
+units si
+atom_style atomic
+atom_modify map array
+boundary {pbc}
+newton {newton}
+region box block {xlo} {xhi} {ylo} {yhi} {zlo - 1e-3} {zhi + 1e-3} units box
+create_box 3 box
+mass * {mass()!r}
+""")
+    lmp.create_atoms(n, list(range(1, n + 1)), [int(t) for t in config["type"]],
+                     config["x"].ravel().tolist(), config["v"].ravel().tolist())
+    lmp.commands_string(f"""
+{pair_style_command()}
+pair_coeff * *
+pair_coeff {FLUID2} {FLUID2} viscosity {PARAMS['mu2']}
+comm_modify vel yes
+neighbor {0.3 * PARAMS['dx']} bin
+fix fields all pair 1 sph/adami number_density 0 pressure 0
+run 0 post no
+""")
+
+
+def lammps_fields(lmp):
+    """Forces, number densities and pressures of the owned atoms, ordered by atom ID."""
+    from lammps import LMP_STYLE_ATOM, LMP_TYPE_ARRAY
+
+    nlocal = lmp.extract_global("nlocal")
+    ids = lmp.numpy.extract_atom("id")[:nlocal]
+    order = np.argsort(ids)
+    f = lmp.numpy.extract_atom("f")[:nlocal][order]
+    fields = lmp.numpy.extract_fix("fields", LMP_STYLE_ATOM, LMP_TYPE_ARRAY)[:nlocal][order]
+    return {"id": ids[order], "f": np.array(f), "n": np.array(fields[:, 0]),
+            "p": np.array(fields[:, 1])}
+
+
+def reference_fields(config):
+    """The model evaluated pair by pair in NumPy (minimum image on periodic axes)."""
+    p = PARAMS
+    x, v, types = config["x"], config["v"], config["type"]
+    box = config["box"]
+    lengths = box[:, 1] - box[:, 0]
+    R, m = support(), mass()
+    d = x[:, None, :] - x[None, :, :]
+    for axis in range(3):
+        if config["periodic"][axis]:
+            d[..., axis] -= lengths[axis] * np.round(d[..., axis] / lengths[axis])
+    r = np.linalg.norm(d, axis=-1)
+    inside = r < R
+    W = np.where(inside, w(r, R), 0.0)
+    n = W.sum(axis=1)
+    rho = m * n
+    solid = types == SOLID
+    press = p["rho0"] * p["c"] ** 2 / 7.0 * ((rho / p["rho0"]) ** 7 - 1.0) + p["p0"]
+
+    # Adami: sums of solid s over fluid f
+    Wsf = W * (solid[:, None] & ~solid[None, :])
+    wsum = Wsf.sum(axis=1)
+    has = wsum > 0
+    safe = np.where(has, wsum, 1.0)
+    v_tilde = (Wsf @ v) / safe[:, None]
+    rx = np.einsum("ij,ijk->ik", Wsf * rho[None, :], d)  # sum_f rho_f (x_s - x_f) W
+    p_star = (Wsf @ press + rx @ np.asarray(p["gravity"])) / safe
+    P = np.where(solid & has, p_star, np.where(solid, p["p0"], press))
+    V = np.where((solid & has)[:, None], 2.0 * v - v_tilde, v)
+
+    mu_type = {FLUID: p["mu"], FLUID2: p["mu2"], SOLID: 0.0}
+    mu = np.array([mu_type[t] for t in types])
+    both_fluid = ~solid[:, None] & ~solid[None, :]
+    mu_ij = np.where(both_fluid, 2 * mu[:, None] * mu[None, :] /
+                     np.where(both_fluid, mu[:, None] + mu[None, :], 1.0),
+                     np.maximum(mu[:, None], mu[None, :]))
+    pair = inside & (r > 0) & ~(solid[:, None] & solid[None, :])
+    safe_r = np.where(pair, r, 1.0)
+    dW = np.where(pair, dw(safe_r, R), 0.0)
+    inv_n2 = 1.0 / n**2
+    fp = -(P * inv_n2)[:, None] - (P * inv_n2)[None, :]
+    fv = (inv_n2[:, None] + inv_n2[None, :]) * mu_ij
+    e = d / safe_r[..., None]
+    F = np.einsum("ij,ijk->ik", fp * dW, e) + np.einsum(
+        "ij,ijk->ik", fv * dW / safe_r, V[:, None, :] - V[None, :, :])
+    return {"f": F, "n": n, "p": P}
+
+
+def main(argv):
+    """mpirun -np N python sph_cases.py OUT.npz [newton]: forces after run 0 and 20 steps."""
+    import lammps_susp  # noqa: F401  (prepares the MPI library and the plugin path)
+    from lammps import lammps
+
+    out = argv[0]
+    newton = argv[1] if len(argv) > 1 else "on"
+    lmp = lammps(cmdargs=["-nocite", "-log", "none", "-screen", "none"])
+    config = channel_config()
+    setup_lammps(lmp, config, newton)
+    f0 = np.array(lmp.gather_atoms("f", 1, 3)).reshape(-1, 3)
+    lmp.commands_string("""
+group mobile type 1 3
+fix integrate mobile nve
+timestep 1.0e-4
+run 20 post no
+""")
+    f1 = np.array(lmp.gather_atoms("f", 1, 3)).reshape(-1, 3)
+    x1 = np.array(lmp.gather_atoms("x", 1, 3)).reshape(-1, 3)
+    if lmp.extract_setting("world_rank") == 0:
+        np.savez(out, f0=f0, f1=f1, x1=x1, nprocs=lmp.extract_setting("world_size"))
+    lmp.close()
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])

@@ -1,0 +1,69 @@
+"""Derived numerical parameters: eq. 26, the speed of sound and the defaults' formulas."""
+
+import math
+
+import pytest
+
+from lammps_susp import scene_from_dict
+from lammps_susp.kernel import lattice_number_density
+from lammps_susp.numerics import BACKGROUND_PRESSURE_FACTOR, DT_SAFETY
+from lammps_susp.plan import prepare
+from test_scene import BASE, modified
+
+
+def test_speed_of_sound_from_the_wall_speed():
+    num = prepare(scene_from_dict(BASE)).numerics
+    # U = 0.01 m/s, nu = 1e-4, H = 0.01: U^2/delta = nu U/(H delta) = 0.01 -> c = 0.1 m/s
+    assert num.sound_speed == pytest.approx(0.1, rel=1e-12)
+    assert num.mach == pytest.approx(0.1, rel=1e-12)
+
+
+def test_speed_of_sound_from_the_body_force():
+    data = modified("walls.speed", 0.0)
+    data["body_force"] = {"acceleration": [0.08, 0.0, 0.0]}
+    num = prepare(scene_from_dict(data)).numerics
+    # |g| H / delta = 0.08 * 0.01 / 0.01 dominates (U = g H^2/(8 nu) = 0.01 m/s)
+    assert num.reference_velocity == pytest.approx(0.01, rel=1e-12)
+    assert num.sound_speed == pytest.approx(math.sqrt(0.08), rel=1e-12)
+    assert num.sound_speed_reason.startswith("body force")
+
+
+def test_background_pressure_default_and_given():
+    num = prepare(scene_from_dict(BASE)).numerics
+    assert num.background_pressure == pytest.approx(BACKGROUND_PRESSURE_FACTOR * 1000 * 0.01)
+    num = prepare(scene_from_dict(modified("fluid.background_pressure", 2.0))).numerics
+    assert num.background_pressure == 2.0
+
+
+def test_time_step_follows_eq_26_with_the_safety_factor():
+    plan = prepare(scene_from_dict(BASE))
+    num, geo = plan.numerics, plan.geometry
+    h = 1.7 * geo.spacing
+    assert num.dt_limits["acoustic (0.25 h/c)"] == pytest.approx(0.25 * h / 0.1)
+    assert num.dt_limits["viscous (h^2 rho0/(8 mu))"] == pytest.approx(h * h * 1000 / (8 * 0.1))
+    assert num.dt_limited_by.startswith("viscous")
+    k = num.output_every
+    assert DT_SAFETY * num.dt_max * k / (k + 1) < num.dt <= DT_SAFETY * num.dt_max
+    assert num.output_interval == pytest.approx(0.1 / 20, rel=1e-12)
+    assert num.end_time >= 0.1 and num.end_time - num.dt < 0.1
+
+
+def test_body_force_limit_enters_eq_26():
+    data = modified("body_force.acceleration", [0.0, 0.0, -9.81e4])
+    data["fluid"]["sound_speed"] = 30.0
+    num = prepare(scene_from_dict(data)).numerics
+    h = 1.7 * 5e-4
+    assert num.dt_limits["body force (sqrt(h/(16|g|)))"] == pytest.approx(math.sqrt(h / (16 * 9.81e4)))
+
+
+def test_given_time_step_is_kept_up_to_rounding():
+    num = prepare(scene_from_dict(modified("run.dt", 5e-4))).numerics
+    assert num.dt == pytest.approx(5e-4, rel=1e-12)
+    assert num.n_steps == 200
+
+
+def test_mass_gives_the_rest_density_on_the_lattice():
+    plan = prepare(scene_from_dict(BASE))
+    dx = plan.geometry.spacing
+    n0 = lattice_number_density(dx, 3.4 * dx)
+    assert plan.numerics.mass * n0 == pytest.approx(1000.0, rel=1e-14)

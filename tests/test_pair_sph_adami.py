@@ -1,0 +1,172 @@
+"""Pair style sph/adami: forces against the model's formulas, against a stored reference, between
+newton settings and MPI rank counts; and its error messages.
+
+Configuration (tests/sph_cases.py): a periodic channel of 1024 jittered particles, 8 x 8
+lattice sites across, walls of 4 layers, a solid cluster inside the fluid, two fluid types of
+different viscosity, random velocities and a body force with components along all axes.
+"""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+import sph_cases
+from conftest import mpirun_command
+
+HERE = Path(__file__).resolve().parent
+
+
+def _compute(new_lammps, config, newton="on"):
+    lmp = new_lammps()
+    sph_cases.setup_lammps(lmp, config, newton)
+    return sph_cases.lammps_fields(lmp)
+
+
+def _rel(a, b):
+    return np.abs(a - b).max() / np.abs(b).max()
+
+
+@pytest.fixture(scope="module")
+def config():
+    return sph_cases.channel_config()
+
+
+@pytest.fixture(scope="module")
+def reference(config):
+    return sph_cases.reference_fields(config)
+
+
+def test_forces_match_the_formulas_computed_in_python(new_lammps, config, reference):
+    fields = _compute(new_lammps, config)
+    # the NumPy evaluation sums in another order: agreement to round-off
+    assert _rel(fields["n"], reference["n"]) < 1e-12
+    assert _rel(fields["p"], reference["p"]) < 1e-12
+    assert _rel(fields["f"], reference["f"]) < 1e-10
+
+
+def test_a_few_forces_by_hand(new_lammps, config, reference):
+    """Single atoms in detail: a bulk fluid atom, one next to the wall, a wall atom."""
+    fields = _compute(new_lammps, config)
+    types, z = config["type"], config["x"][:, 2]
+    fluid = np.flatnonzero(types == sph_cases.FLUID)
+    near_wall = fluid[np.argmin(z[fluid])]
+    bulk = fluid[np.argmin(np.abs(z[fluid] - 0.002))]
+    wall = np.flatnonzero((types == sph_cases.SOLID) & (np.abs(z + 0.0005) < 1e-9))[0]
+    for i in (bulk, near_wall, wall):
+        assert np.linalg.norm(reference["f"][i]) > 0.0
+        np.testing.assert_allclose(fields["f"][i], reference["f"][i], rtol=1e-9,
+                                   atol=1e-12 * np.abs(reference["f"]).max())
+
+
+def test_solid_atoms_feel_the_reaction_of_the_fluid(new_lammps, config):
+    """Newton's third law on fluid-solid pairs: the pair forces of all atoms sum to zero."""
+    fields = _compute(new_lammps, config)
+    total = fields["f"].sum(axis=0)
+    assert np.abs(total).max() < 1e-12 * np.abs(fields["f"]).sum()
+    solid = config["type"] == sph_cases.SOLID
+    assert np.abs(fields["f"][solid]).max() > 0.0
+
+
+def test_body_force_term_of_the_adami_pressure_is_used(config, reference):
+    """The reference depends on g through p*; the comparison above would notice its absence."""
+    saved = sph_cases.PARAMS["gravity"]
+    try:
+        sph_cases.PARAMS["gravity"] = (0.0, 0.0, 0.0)
+        without = sph_cases.reference_fields(config)
+    finally:
+        sph_cases.PARAMS["gravity"] = saved
+    solid = config["type"] == sph_cases.SOLID
+    assert np.abs(without["p"][solid] - reference["p"][solid]).max() > 1e-3
+
+
+def test_newton_pair_on_and_off_agree(new_lammps, config):
+    on = _compute(new_lammps, config, "on")
+    off = _compute(new_lammps, config, "off")
+    for key in ("f", "n", "p"):
+        assert _rel(off[key], on[key]) < 1e-10
+
+
+def test_regression_against_stored_reference(new_lammps):
+    doc = yaml.safe_load((HERE / "regression" / "sph_adami.yaml").read_text())
+    assert doc["pair_style"] == sph_cases.pair_style_command(), "parameters changed"
+    config = {"x": np.array(doc["x"]), "v": np.array(doc["v"]), "type": np.array(doc["type"]),
+              "box": np.array(doc["box"]), "periodic": tuple(doc["periodic"])}
+    fields = _compute(new_lammps, config)
+    eps = doc["epsilon"]
+    assert _rel(fields["n"], np.array(doc["number_density"])) < eps
+    assert _rel(fields["p"], np.array(doc["pressure"])) < eps
+    assert _rel(fields["f"], np.array(doc["force"])) < eps
+
+
+@pytest.mark.mpi
+@pytest.mark.parametrize("newton", ["on", "off"])
+def test_one_and_two_mpi_ranks_agree(tmp_path, newton):
+    """Forces at the start and after 20 steps of motion (atoms cross the rank boundary)."""
+    results = {}
+    for np_ in (1, 2):
+        out = tmp_path / f"forces{np_}.npz"
+        cmd = mpirun_command(np_) + [sys.executable, str(HERE / "sph_cases.py"), str(out), newton]
+        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+        assert proc.returncode == 0, proc.stderr[-2000:]
+        results[np_] = np.load(out)
+        assert int(results[np_]["nprocs"]) == np_
+    for key in ("f0", "f1", "x1"):
+        assert _rel(results[2][key], results[1][key]) < 1e-10
+
+
+BAD_ARGS = [
+    ("fluid 1 solid 2 c 0.1 mu 0.1 cutoff 0.0034", "missing keyword rho0"),
+    ("fluid 1 solid 2 rho0 -1 c 0.1 mu 0.1 cutoff 0.0034", "rho0 must be positive, got -1"),
+    ("fluid 1 solid 2 rho0 1000 c abc mu 0.1 cutoff 0.0034", "c must be a finite number, got 'abc'"),
+    ("fluid 1 solid 2 rho0 1000 c 0.1 mu 0.1 cutoff 0.0034 p0 -2", "p0 must be >= 0, got -2"),
+    ("fluid 1 solid 2 rho0 1000 c 0.1 mu 0.1 cutoff 0.0034 colour red", "unknown keyword 'colour'"),
+    ("fluid solid 2 rho0 1000 c 0.1 mu 0.1 cutoff 0.0034", "keyword fluid needs at least one atom type"),
+    ("fluid 1 solid 2 rho0 1000 c 0.1 mu 0.1 cutoff", "keyword cutoff needs 1 value(s)"),
+    ("fluid 1 solid 2 rho0 1000 c 0.1 mu 0.1 cutoff 0.0034 gravity 0 0", "keyword gravity needs 3 value(s)"),
+    ("fluid 1 solid 7 rho0 1000 c 0.1 mu 0.1 cutoff 0.0034", "solid type '7' out of range (1-2)"),
+    ("fluid 1 solid 1*2 rho0 1000 c 0.1 mu 0.1 cutoff 0.0034", "atom type 1 is listed as fluid and solid"),
+    ("fluid x solid 2 rho0 1000 c 0.1 mu 0.1 cutoff 0.0034", "fluid type 'x' is not an atom type"),
+]
+
+
+def _box(lmp):
+    lmp.commands_string("""
+units si
+region box block 0 0.01 0 0.01 0 0.01
+create_box 2 box
+mass * 1e-6
+comm_modify vel yes
+""")
+
+
+@pytest.mark.parametrize("args,message", BAD_ARGS, ids=[m for _, m in BAD_ARGS])
+def test_bad_arguments_name_the_style_and_the_argument(new_lammps, args, message):
+    lmp = new_lammps()
+    _box(lmp)
+    with pytest.raises(Exception) as info:
+        lmp.commands_string(f"pair_style sph/adami {args}\npair_coeff * *\n")
+    text = str(info.value)
+    assert "Pair style sph/adami" in text and message in text
+
+
+@pytest.mark.parametrize("setup,message", [
+    ("pair_style sph/adami fluid 1 rho0 1000 c 0.1 mu 0.1 cutoff 0.0034\npair_coeff * *\nrun 0",
+     "atom type 2 is neither fluid nor solid"),
+    ("pair_style sph/adami fluid 1 solid 2 rho0 1000 c 0.1 mu 0.1 cutoff 0.0034\n"
+     "pair_coeff 2 2 viscosity 0.1", "type 2, which is not a fluid type"),
+    ("pair_style sph/adami fluid 1 solid 2 rho0 1000 c 0.1 mu 0.1 cutoff 0.0034\n"
+     "pair_coeff 1 2 viscosity 0.1", "pair_coeff viscosity needs I = J"),
+    ("comm_modify vel no\npair_style sph/adami fluid 1 solid 2 rho0 1000 c 0.1 mu 0.1 "
+     "cutoff 0.0034\npair_coeff * *\nrun 0", "use comm_modify vel yes"),
+])
+def test_bad_setups_name_the_style(new_lammps, setup, message):
+    lmp = new_lammps()
+    _box(lmp)
+    lmp.command("create_atoms 1 single 0.005 0.005 0.005")
+    with pytest.raises(Exception) as info:
+        lmp.commands_string(setup)
+    assert "sph/adami" in str(info.value) and message in str(info.value)

@@ -1,0 +1,63 @@
+"""Rendering: golden input, only the commands a scene needs, and the input runs with lmp."""
+
+import os
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from conftest import EXAMPLES, lmp_executable
+from lammps_susp import scene_from_dict
+from lammps_susp.plan import prepare
+from lammps_susp.render import render_input
+from test_scene import BASE, modified
+
+GOLDEN = Path(__file__).parent / "golden"
+
+
+def _body(text: str) -> str:
+    """The input without its first line (it names the scene file's path)."""
+    return text.split("\n", 1)[1]
+
+
+@pytest.mark.parametrize("name", ["couette-startup", "poiseuille-startup"])
+def test_golden_input(name):
+    text = _body(render_input(prepare(EXAMPLES / f"{name}.toml")))
+    golden = GOLDEN / f"{name}.lmp"
+    if os.environ.get("UPDATE_GOLDEN") == "1":
+        golden.write_text(text)
+    assert text == golden.read_text(), f"rendered input differs from {golden}"
+
+
+def test_single_phase_input_has_only_what_it_needs():
+    text = render_input(prepare(scene_from_dict(BASE)))
+    for absent in ("molecule", "rigid", "repulsion", "atom_style      bond", "gravity",
+                   "hybrid"):
+        assert absent not in text
+    assert "move linear 0.01 0.0 0.0 units box" in text
+
+
+def test_walls_at_rest_get_no_motion_fix_and_body_force_is_passed_twice():
+    data = modified("walls.speed", 0.0)
+    data["body_force"] = {"acceleration": [0.08, 0.0, 0.0]}
+    text = render_input(prepare(scene_from_dict(data)))
+    assert "move linear" not in text
+    assert "gravity 0.08 0.0 0.0" in text  # the Adami term of the pair style
+    assert "fix             body_force fluid gravity 0.08 vector 1.0 0.0 0.0" in text
+
+
+def test_input_without_run_section():
+    plan = prepare(scene_from_dict(BASE))
+    full, head = render_input(plan), render_input(plan, include_run=False)
+    assert full.startswith(head) and "\nrun " not in head and full.rstrip().endswith(
+        f"run             {plan.numerics.n_steps}")
+
+
+def test_rendered_input_runs_unchanged_with_lmp(tmp_path, clean_env):
+    data = modified("run.end_time", 0.01)
+    (tmp_path / "in.lmp").write_text(render_input(prepare(scene_from_dict(data))))
+    proc = subprocess.run([lmp_executable(), "-in", "in.lmp", "-nocite"], cwd=tmp_path,
+                          env=clean_env, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    assert (tmp_path / "particles.lammpstrj").stat().st_size > 0
+    assert (tmp_path / "profile.lammps").stat().st_size > 0

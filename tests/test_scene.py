@@ -1,0 +1,154 @@
+"""Scene files: loading, defaults, and one clear error for each kind of bad input."""
+
+import copy
+import math
+
+import pytest
+
+from conftest import EXAMPLES, run_cli
+from lammps_susp import SceneError, load_scene, scene_from_dict
+from lammps_susp.plan import prepare
+
+BASE = {
+    "scene": {"name": "t"},
+    "domain": {"lx": 0.004, "ly": 0.004, "height": 0.01, "resolution": 20},
+    "fluid": {"density": 1000.0, "viscosity": 0.1},
+    "walls": {"speed": 0.01},
+    "run": {"end_time": 0.1},
+}
+
+
+def modified(path: str, value):
+    """BASE with one key set (value given) or removed (value is ...)."""
+    data = copy.deepcopy(BASE)
+    *tables, key = path.split(".")
+    node = data
+    for t in tables:
+        node = node.setdefault(t, {})
+    if value is ...:
+        del node[key]
+    else:
+        node[key] = value
+    return data
+
+
+def test_base_scene_is_valid():
+    scene = scene_from_dict(BASE)
+    assert scene.domain.spacing == pytest.approx(5e-4)
+    assert scene.walls.top == (0.01, 0.0, 0.0) and scene.walls.bottom == (-0.01, 0.0, 0.0)
+    assert scene.body_force == (0.0, 0.0, 0.0)
+
+
+def test_scene_is_frozen():
+    scene = scene_from_dict(BASE)
+    with pytest.raises(AttributeError):
+        scene.name = "other"
+
+
+def test_reynolds_sets_viscosity():
+    data = modified("fluid.viscosity", ...)
+    data["fluid"]["reynolds"] = 10.0
+    scene = scene_from_dict(data)
+    # mu = rho U H / Re with U the wall speed
+    assert scene.fluid.viscosity == pytest.approx(1000 * 0.01 * 0.01 / 10.0)
+    assert scene.fluid.reynolds == 10.0
+
+
+def test_explicit_wall_vectors():
+    data = modified("walls.speed", ...)
+    data["walls"].update(top=[0.02, 0.0, 0.0], bottom=[0.0, 0.0, 0.0])
+    scene = scene_from_dict(data)
+    assert scene.walls.top == (0.02, 0.0, 0.0) and scene.walls.reference_speed == 0.01
+
+
+def test_examples_load():
+    for path in sorted(EXAMPLES.glob("*.toml")):
+        prepare(path)
+
+
+BAD = [
+    ("fluid.viscosty", 0.1, "[fluid] unknown key 'viscosty'"),
+    ("domain.height", ..., "[domain] missing key 'height'"),
+    ("scene.name", ..., "[scene] missing key 'name'"),
+    ("fluid.density", -1.0, "[fluid] density = -1.0: must be positive"),
+    ("fluid.density", 0.0, "[fluid] density = 0.0: must be positive"),
+    ("fluid.density", math.nan, "[fluid] density = nan: must be finite"),
+    ("fluid.density", "heavy", "[fluid] density = 'heavy': must be a number"),
+    ("fluid.viscosity", -0.1, "[fluid] viscosity = -0.1: must be positive"),
+    ("fluid.viscosity", math.inf, "[fluid] viscosity = inf: must be finite"),
+    ("domain.height", 0.0, "[domain] height = 0.0: must be positive"),
+    ("domain.resolution", 0, "[domain] resolution = 0: must be at least 7"),
+    ("domain.resolution", 6, "[domain] resolution = 6: must be at least 7 (twice the kernel"),
+    ("domain.resolution", 20.5, "[domain] resolution = 20.5: must be a whole number"),
+    ("domain.lx", 0.003, "[domain] lx = 0.003: too short for the kernel support"),
+    ("domain.ly", 0.001, "[domain] ly = 0.001: too short for the kernel support"),
+    ("run.end_time", 0.0, "[run] end_time = 0.0: must be positive"),
+    ("run.end_time", math.nan, "[run] end_time = nan: must be finite"),
+    ("run.dt", -1e-4, "[run] dt = -0.0001: must be positive"),
+    ("run.output_interval", 1.0, "[run] output_interval = 1.0: must not exceed end_time"),
+    ("fluid.sound_speed", 0.0, "[fluid] sound_speed = 0.0: must be positive"),
+    ("fluid.background_pressure", -1.0, "[fluid] background_pressure = -1.0: must be >= 0"),
+    ("walls.top", [0.01, 0.0, 0.0], "give either speed or top/bottom"),
+    ("body_force.acceleration", [1.0, 0.0], "must be a list of three numbers"),
+    ("fluids.density", 1.0, "unknown table [fluids]"),
+    ("bodies.shape", "sphere", "[bodies] is not supported yet"),
+]
+
+
+@pytest.mark.parametrize("path,value,message", BAD, ids=[b[0] + "=" + repr(b[1]) for b in BAD])
+def test_bad_values_are_refused_with_a_clear_message(path, value, message):
+    with pytest.raises(SceneError) as info:
+        scene_from_dict(modified(path, value), source="s.toml")
+    text = str(info.value)
+    assert text.startswith("s.toml: ") and message in text
+    assert "\n" not in text
+
+
+def test_reynolds_without_moving_walls_is_refused():
+    data = modified("walls.speed", 0.0)
+    data["fluid"] = {"density": 1000.0, "reynolds": 1.0}
+    with pytest.raises(SceneError, match="reynolds needs moving walls"):
+        scene_from_dict(data)
+
+
+def test_walls_cannot_move_through_the_fluid():
+    data = modified("walls.speed", ...)
+    data["walls"]["top"] = [0.0, 0.0, 0.01]
+    with pytest.raises(SceneError, match="z component must be 0"):
+        scene_from_dict(data)
+
+
+def test_time_step_beyond_stability_limit_is_refused():
+    with pytest.raises(SceneError, match=r"\[run\] dt = 0.01: exceeds the stability limit"):
+        prepare(scene_from_dict(modified("run.dt", 0.01)))
+
+
+def test_fluid_at_rest_needs_a_sound_speed():
+    with pytest.raises(SceneError, match="sound_speed must be given"):
+        prepare(scene_from_dict(modified("walls.speed", 0.0)))
+
+
+def test_missing_and_malformed_files(tmp_path):
+    with pytest.raises(SceneError, match="not found"):
+        load_scene(tmp_path / "nope.toml")
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[scene\nname = 1\n")
+    with pytest.raises(SceneError, match="not valid TOML"):
+        load_scene(bad)
+
+
+@pytest.mark.parametrize("text,message", [
+    ("[scene]\nname='x'\n[domain]\nlx=0.004\nly=0.004\nheight=-0.01\nresolution=20\n"
+     "[fluid]\ndensity=1000.0\nviscosity=0.1\n[run]\nend_time=0.1\n",
+     "[domain] height = -0.01: must be positive"),
+    ("[scene]\nname='x'\n", "missing table [domain]"),
+])
+def test_cli_prints_one_line_and_exits_2(tmp_path, text, message):
+    path = tmp_path / "scene.toml"
+    path.write_text(text)
+    for command in (["render", path], ["run", path, "-o", tmp_path / "out"]):
+        proc = run_cli(*command)
+        assert proc.returncode == 2
+        lines = proc.stderr.strip().splitlines()
+        assert len(lines) == 1 and message in lines[0] and "Traceback" not in proc.stderr
+    assert not (tmp_path / "out").exists()

@@ -1,0 +1,72 @@
+"""Validation against exact solutions (model.md, "Other exact results").
+
+Both scenes are the examples (examples/*.toml): H = 0.01 m, resolution 20 (dx = 0.5 mm),
+8 x 8 lattice sites across the periodic box, nu = 1e-4 m^2/s, c = 0.1 m/s, p0 = 0.5 Pa.
+Profiles are the mean fluid x-velocity in slabs one lattice spacing thick (profile.csv),
+compared with the series at the slabs' centres, z measured from the walls' fluid-side
+surfaces. Errors seen here: Couette 0.24 % of U at t = 0.05 s and 0.08 % steady; Poiseuille
+centre line 0.65 % of u_max (model.md's independent implementation: 0.38 %, 0.08 %, 0.73 %).
+"""
+
+import numpy as np
+import pytest
+
+from conftest import EXAMPLES
+from lammps_susp import run, theory
+
+pytestmark = pytest.mark.validation
+
+H, NU = 0.01, 1.0e-4
+
+
+def _profiles(result):
+    return {round(t, 10): g for t, g in result.profile().groupby("time")}
+
+
+@pytest.fixture(scope="module")
+def couette(tmp_path_factory):
+    return run(EXAMPLES / "couette-startup.toml", tmp_path_factory.mktemp("couette") / "out",
+               progress=False)
+
+
+@pytest.fixture(scope="module")
+def poiseuille(tmp_path_factory):
+    return run(EXAMPLES / "poiseuille-startup.toml",
+               tmp_path_factory.mktemp("poiseuille") / "out", progress=False)
+
+
+def test_couette_startup_against_series(couette):
+    """Max error over the slabs at most 2 % of the wall speed U = 0.01 m/s, at 4 times."""
+    profiles = _profiles(couette)
+    u = 0.01
+    for t in (0.05, 0.1, 0.2, 0.5):
+        g = profiles[t]
+        exact = theory.couette_startup(g.z.to_numpy(), t, H, NU, -u, u)
+        error = np.abs(g.vx.to_numpy() - exact).max() / u
+        assert error <= 0.02, f"t = {t}: max error {error:.2%} of U"
+
+
+def test_couette_steady_profile(couette):
+    """At t = 1 s = H^2/nu (transient below 1e-4 U) the profile is linear within 1 % of U."""
+    g = _profiles(couette)[1.0]
+    u = 0.01
+    linear = -u + 2.0 * u * g.z.to_numpy() / H
+    error = np.abs(g.vx.to_numpy() - linear).max() / u
+    assert error <= 0.01, f"steady max error {error:.2%} of U"
+    assert len(g) == 20
+
+
+def test_poiseuille_startup_centreline(poiseuille):
+    """Centre-line speed (mean of the two slabs beside z = H/2) within 2 % of u_max, 5 times."""
+    profiles = _profiles(poiseuille)
+    g_x = 0.08
+    u_max = theory.poiseuille_centreline(H, NU, g_x)
+    for t in (0.05, 0.1, 0.2, 0.5, 1.0):
+        g = profiles[t]
+        z = g.z.to_numpy()
+        centre = np.abs(z - H / 2) < 0.6 * H / 20
+        assert centre.sum() == 2
+        measured = g.vx.to_numpy()[centre].mean()
+        exact = theory.poiseuille_startup(z[centre], t, H, NU, g_x).mean()
+        error = abs(measured - exact) / u_max
+        assert error <= 0.02, f"t = {t}: centre-line error {error:.2%} of u_max"
