@@ -16,6 +16,18 @@
             + (1/n_i^2 + 1/n_j^2) mu_ij (v_i - v_j)/r_ij dW/dr,   F_ji = -F_ij
    with p*, v* in place of p, v for a solid j and mu_ij = 2 mu_i mu_j/(mu_i + mu_j)
    (mu of the fluid for a fluid-solid pair). Body forces m_i g come from a fix.
+   Solid-solid pairs get no force. With "rigid yes", solid atoms with a non-zero molecule ID
+   are rigid bodies, and two changes make the torque on a body right (see the manual page):
+   (1) two atoms of one body get the viscous term with their own velocities,
+         F_ij = (1/n_i^2 + 1/n_j^2) mu (v_i - v_j)/r_ij dW/dr,
+       which sums to zero over the body but not its torque: the Morris form discretises the
+       non-symmetric stress mu grad v, whose traction alone turns a sphere in shear at
+       1.5 gamma_dot/2; the couple of that stress inside the body, -2 mu omega per volume,
+       restores the torque of the symmetric stress, 8 pi mu a^3 (Omega - omega);
+   (2) Adami's extrapolation uses the fluid velocity relative to the body's rigid motion,
+         v*_s = 2 v_s - v~_s + omega_s x (x~_f - x_s),   x~_f = sum_f x_f W_sf / sum_f W_sf,
+       with omega_s fitted to the velocities of the body's atoms around s (exact for rigid
+       motion), so that fluid turning with the body exerts no viscous force on it.
 
    Passes per step, each over the half neighbour list or less:
      1. density: n_i, and the list of solid-fluid pairs with their W
@@ -27,6 +39,7 @@
 ------------------------------------------------------------------------- */
 
 #include "pair_sph_adami.h"
+#include "susp_utils.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -37,7 +50,6 @@
 #include "neighbor.h"
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -45,8 +57,14 @@
 using namespace LAMMPS_NS;
 
 static constexpr double MY_PI = 3.14159265358979323846;
-static const char *const KEYWORDS[] = {"rho0", "c", "mu", "cutoff", "p0", "gravity", "fluid", "solid"};
-static const char *const KEYWORD_LIST = "rho0, c, mu, cutoff, p0, gravity, fluid, solid";
+// per solid atom: [0] sum W, [1] sum p W, [2..4] sum v W, [5..7] sum rho (xs-xf) W,
+// [8..10] sum (xs-xf) W over fluid neighbours; [11..19] rigid-motion fit over atoms of the
+// same body: M00 M01 M02 M11 M12 M22 (sum W (d.d I - d d^T)) and b (sum W d x (v_j - v_s))
+static constexpr int NSUM = 20;
+static constexpr int RIGID0 = 11;
+static const char *const KEYWORDS[] = {"rho0",    "c",     "mu",    "cutoff", "p0",
+                                       "gravity", "fluid", "solid", "rigid"};
+static const char *const KEYWORD_LIST = "rho0, c, mu, cutoff, p0, gravity, fluid, solid, rigid";
 
 static bool is_keyword(const char *s)
 {
@@ -60,7 +78,7 @@ static bool is_keyword(const char *s)
 PairSPHAdami::PairSPHAdami(LAMMPS *lmp) :
     Pair(lmp), rho0(0.0), soundspeed(0.0), p0(0.0), mu_default(0.0), cut(0.0), tait_b(0.0),
     w_norm(0.0), dw_norm(0.0), inv_cut(0.0), kind(nullptr), mu_type(nullptr), mu_ij(nullptr),
-    have_solid(0), nmax(0), ndens(nullptr), press(nullptr), pn2(nullptr), inv_n2(nullptr),
+    have_solid(0), rigid(0), nmax(0), ndens(nullptr), press(nullptr), pn2(nullptr), inv_n2(nullptr),
     vel(nullptr), adami(nullptr), density(nullptr), comm_stage(COMM_DENSITY)
 {
   gravity[0] = gravity[1] = gravity[2] = 0.0;
@@ -68,7 +86,7 @@ PairSPHAdami::PairSPHAdami(LAMMPS *lmp) :
   restartinfo = 0;
   manybody_flag = 1;
   comm_forward = 4;
-  comm_reverse = 8;
+  comm_reverse = NSUM;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -146,13 +164,19 @@ void PairSPHAdami::compute(int eflag, int vflag)
 void PairSPHAdami::density_pass()
 {
   double **x = atom->x;
+  double **v = atom->v;
   int *type = atom->type;
+  const tagint *molecule = (rigid && atom->molecule_flag) ? atom->molecule : nullptr;
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
   const int newton_pair = force->newton_pair;
   const double cutsq_one = cut * cut;
 
-  for (int i = 0; i < nall; i++) ndens[i] = 0.0;
+  for (int i = 0; i < nall; i++) {
+    ndens[i] = 0.0;
+    if (kind[type[i]] == SOLID)
+      for (int k = 0; k < NSUM; k++) adami[i][k] = 0.0;
+  }
   sf_pairs.clear();
 
   const int inum = list->inum;
@@ -190,6 +214,20 @@ void PairSPHAdami::density_pass()
           sf_pairs.push_back({i, j, w});
         else
           sf_pairs.push_back({j, i, w});
+      } else if (molecule && ikind == SOLID && molecule[i] != 0 && molecule[j] == molecule[i]) {
+        // rigid-motion fit: v_j - v_i = omega x (x_j - x_i) for atoms of one body
+        const double d[3] = {-delx, -dely, -delz};
+        const double dv[3] = {v[j][0] - v[i][0], v[j][1] - v[i][1], v[j][2] - v[i][2]};
+        const double m[9] = {w * (rsq - d[0] * d[0]), -w * d[0] * d[1], -w * d[0] * d[2],
+                             w * (rsq - d[1] * d[1]), -w * d[1] * d[2], w * (rsq - d[2] * d[2]),
+                             w * (d[1] * dv[2] - d[2] * dv[1]), w * (d[2] * dv[0] - d[0] * dv[2]),
+                             w * (d[0] * dv[1] - d[1] * dv[0])};
+        double *si = adami[i] + RIGID0;
+        for (int k = 0; k < 9; k++) si[k] += m[k];
+        if (newton_pair || j < nlocal) {
+          double *sj = adami[j] + RIGID0;
+          for (int k = 0; k < 9; k++) sj[k] += m[k];
+        }
       }
     }
     ndens[i] += ni;
@@ -236,12 +274,7 @@ void PairSPHAdami::adami_pass()
   double *mass = atom->mass;
   double *rmass = atom->rmass;
   const int nlocal = atom->nlocal;
-  const int nall = nlocal + atom->nghost;
   const int newton_pair = force->newton_pair;
-
-  for (int i = 0; i < nall; i++)
-    if (kind[type[i]] == SOLID)
-      for (int k = 0; k < 8; k++) adami[i][k] = 0.0;
 
   for (const auto &pr : sf_pairs) {
     const int s = pr.s, f = pr.f;
@@ -255,15 +288,20 @@ void PairSPHAdami::adami_pass()
     sum[2] += v[f][0] * w;
     sum[3] += v[f][1] * w;
     sum[4] += v[f][2] * w;
-    sum[5] += (x[s][0] - x[f][0]) * rw;
-    sum[6] += (x[s][1] - x[f][1]) * rw;
-    sum[7] += (x[s][2] - x[f][2]) * rw;
+    const double dx = x[s][0] - x[f][0], dy = x[s][1] - x[f][1], dz = x[s][2] - x[f][2];
+    sum[5] += dx * rw;
+    sum[6] += dy * rw;
+    sum[7] += dz * rw;
+    sum[8] += dx * w;
+    sum[9] += dy * w;
+    sum[10] += dz * w;
   }
 
   if (newton_pair) {
     comm_stage = COMM_ADAMI_SUMS;
-    comm->reverse_comm(this, 8);
+    comm->reverse_comm(this, NSUM);
   }
+  const tagint *molecule = (rigid && atom->molecule_flag) ? atom->molecule : nullptr;
 
   for (int i = 0; i < nlocal; i++) {
     if (kind[type[i]] != SOLID) continue;
@@ -275,6 +313,15 @@ void PairSPHAdami::adami_pass()
       vel[i][0] = 2.0 * v[i][0] - sum[2] * inv_w;
       vel[i][1] = 2.0 * v[i][1] - sum[3] * inv_w;
       vel[i][2] = 2.0 * v[i][2] - sum[4] * inv_w;
+      if (molecule && molecule[i] != 0) {
+        // extrapolate relative to the body's rigid motion: + omega x (x~_f - x_s)
+        double omega[3];
+        rigid_rotation(sum + RIGID0, omega);
+        const double ex = -sum[8] * inv_w, ey = -sum[9] * inv_w, ez = -sum[10] * inv_w;
+        vel[i][0] += omega[1] * ez - omega[2] * ey;
+        vel[i][1] += omega[2] * ex - omega[0] * ez;
+        vel[i][2] += omega[0] * ey - omega[1] * ex;
+      }
     } else {
       // no fluid neighbour: takes no part in any force
       press[i] = p0;
@@ -290,14 +337,36 @@ void PairSPHAdami::adami_pass()
 }
 
 /* ----------------------------------------------------------------------
+   angular velocity from the rigid-motion fit M omega = b (M symmetric, packed);
+   zero when the body's atoms around s do not determine it (e.g. all on one line)
+------------------------------------------------------------------------- */
+
+void PairSPHAdami::rigid_rotation(const double *fit, double *omega)
+{
+  const double a = fit[0], b = fit[1], c = fit[2], d = fit[3], e = fit[4], f = fit[5];
+  const double c00 = d * f - e * e, c01 = c * e - b * f, c02 = b * e - c * d;
+  const double c11 = a * f - c * c, c12 = b * c - a * e, c22 = a * d - b * b;
+  const double det = a * c00 + b * c01 + c * c02;
+  const double trace = a + d + f;
+  omega[0] = omega[1] = omega[2] = 0.0;
+  if (!(det > 1e-10 * trace * trace * trace)) return;
+  const double *r = fit + 6;
+  omega[0] = (c00 * r[0] + c01 * r[1] + c02 * r[2]) / det;
+  omega[1] = (c01 * r[0] + c11 * r[1] + c12 * r[2]) / det;
+  omega[2] = (c02 * r[0] + c12 * r[1] + c22 * r[2]) / det;
+}
+
+/* ----------------------------------------------------------------------
    pass 4: pressure and viscous forces, Newton's third law on every pair
 ------------------------------------------------------------------------- */
 
 void PairSPHAdami::force_pass(int /*eflag*/, int /*vflag*/)
 {
   double **x = atom->x;
+  double **v = atom->v;
   double **f = atom->f;
   int *type = atom->type;
+  const tagint *molecule = (rigid && atom->molecule_flag) ? atom->molecule : nullptr;
   const int nlocal = atom->nlocal;
   const int newton_pair = force->newton_pair;
   const double cutsq_one = cut * cut;
@@ -316,6 +385,7 @@ void PairSPHAdami::force_pass(int /*eflag*/, int /*vflag*/)
     const double pn2_i = pn2[i];
     const double inv_n2_i = inv_n2[i];
     const double *mu_i = mu_ij[itype];
+    const tagint imol = (molecule && ikind == SOLID) ? molecule[i] : 0;
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
     double fxi = 0.0, fyi = 0.0, fzi = 0.0;
@@ -323,7 +393,9 @@ void PairSPHAdami::force_pass(int /*eflag*/, int /*vflag*/)
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
       const int jtype = type[j];
-      if (ikind & kind[jtype]) continue;    // solid-solid: no SPH force
+      // solid-solid: no SPH force, except (rigid yes) the viscous couple inside a body
+      const bool solid_pair = ikind & kind[jtype];
+      if (solid_pair && (imol == 0 || molecule[j] != imol)) continue;
 
       const double delx = xtmp - x[j][0];
       const double dely = ytmp - x[j][1];
@@ -337,12 +409,20 @@ void PairSPHAdami::force_pass(int /*eflag*/, int /*vflag*/)
       const double a2 = a * a;
       const double dw_over_r = dw_norm * inv_cut * a2 * a2 * a * (1.0 + 5.0 * q);    // dW/dr / r
 
-      const double fpress = -(pn2_i + pn2[j]) * dw_over_r;    // times (x_i - x_j)
-      const double fvisc = (inv_n2_i + inv_n2[j]) * mu_i[jtype] * dw_over_r;    // times (v_i - v_j)
-
-      const double fx = fpress * delx + fvisc * (vxi - vel[j][0]);
-      const double fy = fpress * dely + fvisc * (vyi - vel[j][1]);
-      const double fz = fpress * delz + fvisc * (vzi - vel[j][2]);
+      double fx, fy, fz;
+      if (!solid_pair) {
+        const double fpress = -(pn2_i + pn2[j]) * dw_over_r;    // times (x_i - x_j)
+        const double fvisc = (inv_n2_i + inv_n2[j]) * mu_i[jtype] * dw_over_r;    // (v_i - v_j)
+        fx = fpress * delx + fvisc * (vxi - vel[j][0]);
+        fy = fpress * dely + fvisc * (vyi - vel[j][1]);
+        fz = fpress * delz + fvisc * (vzi - vel[j][2]);
+      } else {
+        // two atoms of one body: the atoms' own (rigid) velocities, viscous term only
+        const double fvisc = (inv_n2_i + inv_n2[j]) * mu_default * dw_over_r;
+        fx = fvisc * (v[i][0] - v[j][0]);
+        fy = fvisc * (v[i][1] - v[j][1]);
+        fz = fvisc * (v[i][2] - v[j][2]);
+      }
 
       fxi += fx;
       fyi += fy;
@@ -378,7 +458,7 @@ void PairSPHAdami::grow_peratom()
   memory->create(pn2, nmax, "sph/adami:pn2");
   memory->create(inv_n2, nmax, "sph/adami:inv_n2");
   memory->create(vel, nmax, 3, "sph/adami:vel");
-  memory->create(adami, nmax, 8, "sph/adami:adami");
+  memory->create(adami, nmax, NSUM, "sph/adami:adami");
   memory->create(density, nmax, "sph/adami:density");
 }
 
@@ -386,15 +466,7 @@ void PairSPHAdami::grow_peratom()
 
 double PairSPHAdami::parse_number(const char *keyword, const char *value, bool positive)
 {
-  char *end = nullptr;
-  errno = 0;
-  const double x = strtod(value, &end);
-  if (end == value || *end != '\0' || errno == ERANGE || !std::isfinite(x))
-    error->all(FLERR, "Pair style sph/adami: {} must be a finite number, got '{}'", keyword,
-               value);
-  if (positive && !(x > 0.0))
-    error->all(FLERR, "Pair style sph/adami: {} must be positive, got {}", keyword, value);
-  return x;
+  return SuspUtils::parse_number(error, "sph/adami", keyword, value, positive);
 }
 
 /* ----------------------------------------------------------------------
@@ -410,6 +482,7 @@ void PairSPHAdami::settings(int narg, char **arg)
   fluid_spec.clear();
   solid_spec.clear();
   p0 = 0.0;
+  rigid = 0;
   gravity[0] = gravity[1] = gravity[2] = 0.0;
 
   int iarg = 0;
@@ -448,6 +521,16 @@ void PairSPHAdami::settings(int narg, char **arg)
       need(3);
       for (int k = 0; k < 3; k++) gravity[k] = parse_number("gravity", arg[iarg + 1 + k], false);
       iarg += 4;
+    } else if (strcmp(key, "rigid") == 0) {
+      need(1);
+      if (strcmp(arg[iarg + 1], "yes") == 0)
+        rigid = 1;
+      else if (strcmp(arg[iarg + 1], "no") == 0)
+        rigid = 0;
+      else
+        error->all(FLERR, "Pair style sph/adami: rigid must be yes or no, got '{}'",
+                   arg[iarg + 1]);
+      iarg += 2;
     } else if (strcmp(key, "fluid") == 0 || strcmp(key, "solid") == 0) {
       auto &spec = (key[0] == 'f') ? fluid_spec : solid_spec;
       iarg++;
@@ -592,6 +675,9 @@ void PairSPHAdami::init_style()
                "vel yes");
   if (!atom->rmass_flag && !atom->mass)
     error->all(FLERR, "Pair style sph/adami needs per-type or per-atom masses");
+  if (rigid && !atom->molecule_flag)
+    error->all(FLERR, "Pair style sph/adami: rigid yes needs molecule IDs (e.g. atom_style "
+               "bond)");
   neighbor->add_request(this);
 }
 
@@ -664,7 +750,7 @@ int PairSPHAdami::pack_reverse_comm(int n, int first, double *buf)
     int *type = atom->type;
     for (int i = first; i < last; i++) {
       const bool solid = kind[type[i]] == SOLID;
-      for (int k = 0; k < 8; k++) buf[m++] = solid ? adami[i][k] : 0.0;
+      for (int k = 0; k < NSUM; k++) buf[m++] = solid ? adami[i][k] : 0.0;
     }
   }
   return m;
@@ -680,8 +766,8 @@ void PairSPHAdami::unpack_reverse_comm(int n, int *list, double *buf)
     for (int k = 0; k < n; k++) {
       const int j = list[k];
       if (kind[type[j]] == SOLID)
-        for (int c = 0; c < 8; c++) adami[j][c] += buf[m + c];
-      m += 8;
+        for (int c = 0; c < NSUM; c++) adami[j][c] += buf[m + c];
+      m += NSUM;
     }
   }
 }
@@ -725,7 +811,7 @@ void *PairSPHAdami::extract_peratom(const char *name, int &ncol)
 double PairSPHAdami::memory_usage()
 {
   double bytes = Pair::memory_usage();
-  bytes += (double) nmax * (5 + 3 + 8) * sizeof(double);
+  bytes += (double) nmax * (5 + 3 + NSUM) * sizeof(double);
   bytes += (double) sf_pairs.capacity() * sizeof(SolidFluidPair);
   return bytes;
 }

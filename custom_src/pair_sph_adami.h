@@ -65,6 +65,8 @@ class PairSPHAdami : public Pair {
   double *mu_type;   // per type viscosity (fluid types)
   double **mu_ij;    // harmonic mean viscosity per type pair
   int have_solid;
+  int rigid;    // 1: solid atoms with a molecule ID form rigid bodies (intra-body couples,
+                // Adami extrapolation relative to the rigid motion)
 
   // per-atom fields, local + ghost
   int nmax;
@@ -73,7 +75,7 @@ class PairSPHAdami : public Pair {
   double *pn2;        // p_i / n_i^2
   double *inv_n2;     // 1 / n_i^2
   double **vel;       // fluid: velocity; solid: Adami fictitious velocity v*
-  double **adami;     // solid sums: [0] sum W, [1] sum p W, [2..4] sum v W, [5..7] sum rho (xs-xf) W
+  double **adami;     // solid sums (see NSUM in the .cpp)
   double *density;    // rho_i = m_i n_i, filled on request for output
 
   // solid-fluid pairs found in the density pass, reused for the Adami sums
@@ -93,6 +95,7 @@ class PairSPHAdami : public Pair {
   void equation_of_state(int first, int last);
   void adami_pass();
   void force_pass(int eflag, int vflag);
+  static void rigid_rotation(const double *fit, double *omega);
 };
 
 }    // namespace LAMMPS_NS

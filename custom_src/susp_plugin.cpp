@@ -7,6 +7,7 @@
 #include "susp_plugin_api.h"
 
 #include "lammps.h"
+#include "pair_repulsion_exp.h"
 #include "pair_sph_adami.h"
 
 using namespace LAMMPS_NS;
@@ -18,6 +19,11 @@ using namespace LAMMPS_NS;
 static Pair *sph_adami_creator(LAMMPS *lmp)
 {
   return new PairSPHAdami(lmp);
+}
+
+static Pair *repulsion_exp_creator(LAMMPS *lmp)
+{
+  return new PairRepulsionExp(lmp);
 }
 
 extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
@@ -32,5 +38,10 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.author = "lammps-susp developers";
   plugin.creator.v1 = (susp_factory1 *) &sph_adami_creator;
   plugin.handle = handle;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.name = "repulsion/exp";
+  plugin.info = "lammps-susp repulsion/exp: exponential contact repulsion between bodies";
+  plugin.creator.v1 = (susp_factory1 *) &repulsion_exp_creator;
   (*register_plugin)(&plugin, lmp);
 }

@@ -11,6 +11,7 @@ import numpy as np
 import pandas as pd
 
 from . import outputs, theory
+from .errors import SuspError
 
 
 def summary(out: str | Path) -> dict:
@@ -22,10 +23,20 @@ def profile(out: str | Path) -> pd.DataFrame:
     return pd.read_csv(Path(out) / outputs.PROFILE)
 
 
-def particles(out: str | Path):
-    """The particle dump as an MDAnalysis Universe (density and pressure as extra columns).
+def _dump_columns(path: Path) -> list[str]:
+    with open(path) as handle:
+        for line in handle:
+            if line.startswith("ITEM: ATOMS"):
+                return line.split()[2:]
+    raise SuspError(f"{path} holds no particle frame")
 
-    ``u.trajectory.ts.data['density']`` etc. hold the extra per-atom columns of a frame.
+
+def particles(out: str | Path):
+    """The particle dump as an MDAnalysis Universe.
+
+    The extra per-atom columns of a frame (``density``, ``pressure``, and ``mol``, the body
+    of each particle, 0 for fluid and walls, in scenes with bodies) are in
+    ``u.trajectory.ts.data``. Masses are set from the run (the dump holds none).
     """
     import warnings
 
@@ -33,13 +44,18 @@ def particles(out: str | Path):
 
     out = Path(out)
     s = summary(out)
+    dump = out / outputs.DUMP
+    extra = [c for c in _dump_columns(dump) if c in ("mol", "density", "pressure")]
     with warnings.catch_warnings():  # the dump has no masses: set below, not guessed
         warnings.filterwarnings("ignore", message="Guessed all Masses")
-        u = mda.Universe(str(out / outputs.DUMP), format="LAMMPSDUMP",
-                         lammps_coordinate_convention="unscaled",
-                         additional_columns=["density", "pressure"],
-                         dt=s["dt"] * s["output_every"])
-    u.atoms.masses = s["mass"]
+        u = mda.Universe(str(dump), format="LAMMPSDUMP", lammps_coordinate_convention="unscaled",
+                         additional_columns=extra, dt=s["dt"] * s["output_every"])
+    masses = np.full(len(u.atoms), s["mass"])
+    for b in s.get("bodies", []):
+        first = 1 + sum(x["n_particles"] for x in s["bodies"] if x["index"] < b["index"])
+        ids = u.atoms.ids
+        masses[(ids >= first) & (ids < first + b["n_particles"])] = b["particle_mass"]
+    u.atoms.masses = masses
     return u
 
 
@@ -67,3 +83,163 @@ def profile_vs_theory(out: str | Path) -> pd.DataFrame:
     for t, rows in df.groupby("time").groups.items():
         exact[np.asarray(rows)] = channel_theory(df.loc[rows, "z"].to_numpy(), t, s)
     return df.assign(vx_exact=exact, error=df["vx"] - exact)
+
+
+# ---------------------------------------------------------------------------- bodies
+
+
+def bodies(out: str | Path) -> pd.DataFrame:
+    """bodies.csv: one row per body and output time (see lammps_susp.outputs)."""
+    path = Path(out) / outputs.BODIES
+    if not path.exists():
+        raise SuspError(f"'{out}' has no {outputs.BODIES}: the run had no bodies")
+    return pd.read_csv(path)
+
+
+def body_trajectory(out: str | Path, body: int = 1) -> pd.DataFrame:
+    """Centre of mass, velocity and orientation of one body over time."""
+    df = bodies(out)
+    if body not in set(df.body):
+        raise SuspError(f"'{out}' has no body {body} (bodies: {sorted(set(df.body))})")
+    return df[df.body == body].reset_index(drop=True)
+
+
+def surface_point(out: str | Path, point, body: int = 1) -> pd.DataFrame:
+    """Trajectory of a point fixed in a body: x(t) = X(t) + R(q(t)) p, p in the body frame [m].
+
+    E.g. ``point = (0, 0, c)`` is the tip of an ellipsoid's c-axis (paper, Fig. 8).
+    """
+    traj = body_trajectory(out, body)
+    q = traj[["qw", "qx", "qy", "qz"]].to_numpy()
+    p = np.broadcast_to(np.asarray(point, dtype=float), (len(traj), 3))
+    x = traj[["x", "y", "z"]].to_numpy() + outputs.rotate(q, p)
+    return pd.DataFrame({"time": traj.time, "x": x[:, 0], "y": x[:, 1], "z": x[:, 2]})
+
+
+def shear_rate(s: dict) -> float:
+    """gamma_dot = (U_top - U_bottom)/H along x [1/s]."""
+    w = s["wall_velocity"]
+    return (w["top"][0] - w["bottom"][0]) / s["height"]
+
+
+def unwrapped_angle(phi) -> np.ndarray:
+    """phi(t) made continuous; the axis has no head or tail, so phi is taken modulo pi."""
+    return np.unwrap(2.0 * np.asarray(phi, dtype=float)) / 2.0
+
+
+def rotation_rate(t, phi) -> np.ndarray:
+    """dphi/dt by central differences (one-sided at the ends) [1/s]."""
+    return np.gradient(np.asarray(phi, dtype=float), np.asarray(t, dtype=float))
+
+
+def passages(t, phi, angle: float) -> np.ndarray:
+    """Times at which the unwrapped angle passes angle + n pi (linear interpolation)."""
+    t = np.asarray(t, dtype=float)
+    k = np.floor((np.asarray(phi, dtype=float) - angle) / np.pi)
+    crossing = np.flatnonzero(np.diff(k) != 0)
+    times = []
+    for i in crossing:
+        level = angle + np.pi * max(k[i], k[i + 1])
+        frac = (level - phi[i]) / (phi[i + 1] - phi[i])
+        times.append(t[i] + frac * (t[i + 1] - t[i]))
+    return np.array(times)
+
+
+def aspect_ratio(body: dict) -> float:
+    """r_e = a/b of a spheroid (or of an ellipsoid with b = c)."""
+    a, b, c = body["half_axes"]
+    if body["shape"] not in ("spheroid", "ellipsoid") or not np.isclose(b, c):
+        raise SuspError(f"body {body['index']} ({body['shape']}) is not a spheroid: Jeffery's "
+                        "period needs one (a along the symmetry axis, b = c)")
+    return a / b
+
+
+def _orbit(out: str | Path, body: int):
+    """What a Jeffery analysis needs: summary, body info, shear rate, r_e, time, phi(t)."""
+    s = summary(out)
+    info = next((b for b in s.get("bodies", []) if b["index"] == body), None)
+    if info is None:
+        raise SuspError(f"'{out}' has no body {body}")
+    gamma = shear_rate(s)
+    if gamma == 0.0:
+        raise SuspError(f"'{out}' has no shear: the walls do not move relative to each other")
+    traj = body_trajectory(out, body)
+    # phi increases for a positive shear rate (eq. 27): flip it for a negative one
+    phi = unwrapped_angle(traj.phi.to_numpy()) * np.sign(gamma)
+    return s, info, abs(gamma), aspect_ratio(info), traj, traj.time.to_numpy(), phi
+
+
+def jeffery(out: str | Path, body: int = 1) -> dict:
+    """Jeffery orbit of a spheroid turning in the flow-gradient plane, against eqs. 27-28.
+
+    The period is measured from successive passages of the axis through the angle where it
+    turns fastest (phi = 0 for a prolate, pi/2 for an oblate spheroid): each passage to the
+    next is half a period.
+    """
+    s, info, gamma, r_e, traj, t, phi = _orbit(out, body)
+    reference = 0.0 if r_e >= 1.0 else 0.5 * np.pi
+    times = passages(t, phi, reference)
+    half = np.diff(times)
+    analytic = float(theory.jeffery_period(r_e, gamma))
+    result = {
+        "body": body,
+        "aspect_ratio": r_e,
+        "shear_rate": shear_rate(s),
+        "reynolds_particle": gamma * max(info["half_axes"]) ** 2 * s["rest_density"]
+        / s["viscosity"],
+        "period_analytic": analytic,
+        "n_half_periods": int(len(half)),
+        "passage_times": times.tolist(),
+        "period_measured": None,
+        "period_rel_error": None,
+        "equivalent_aspect_ratio": None,
+        "theta_mean": float(traj.theta.mean()),
+    }
+    if len(half):
+        measured = float(2.0 * half.mean())
+        result["period_measured"] = measured
+        result["period_rel_error"] = (measured - analytic) / analytic
+        if gamma * measured / (2.0 * np.pi) >= 2.0:
+            r_eq = theory.equivalent_aspect_ratio(measured, gamma)
+            result["equivalent_aspect_ratio"] = float(r_eq if r_e >= 1.0 else 1.0 / r_eq)
+    return result
+
+
+def plot_jeffery(out: str | Path, body: int = 1) -> list[Path]:
+    """PNG plots of phi(t) and dphi/dt against phi over Jeffery's curves (paper, Fig. 7)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = Path(out)
+    _, _, gamma, r_e, _, t, phi = _orbit(out, body)
+
+    def save(draw, xlabel: str, ylabel: str, name: str) -> Path:
+        fig, ax = plt.subplots(figsize=(6, 4))
+        draw(ax)
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(ylabel)
+        ax.legend()
+        fig.tight_layout()
+        path = out / f"{name}_body{body}.png"
+        fig.savefig(path, dpi=120)
+        plt.close(fig)
+        return path
+
+    def angle(ax):
+        ax.plot(t, phi, "o-", ms=3, label="simulation")
+        # Jeffery's solution through the simulated start angle
+        t_fine = np.linspace(0.0, t.max(), 400)
+        shift = np.arctan(np.tan(phi[0]) / r_e) * (r_e + 1.0 / r_e) / gamma
+        exact = theory.jeffery_angle(t_fine + shift, r_e, gamma)
+        exact += phi[0] - theory.jeffery_angle(np.array([shift]), r_e, gamma)[0]
+        ax.plot(t_fine, exact, "k--", label=f"Jeffery, r_e = {r_e:.3g}")
+
+    def rate(ax):
+        ax.plot(np.mod(phi, np.pi), rotation_rate(t, phi), "o", ms=3, label="simulation")
+        grid = np.linspace(0.0, np.pi, 200)
+        ax.plot(grid, theory.jeffery_rate(grid, r_e, gamma), "k-", label="Jeffery, eq. 27")
+
+    return [save(angle, "t [s]", "phi [rad]", "jeffery_angle"),
+            save(rate, "phi mod pi [rad]", "dphi/dt [1/s]", "jeffery_rate")]

@@ -26,6 +26,10 @@ EPILOG = {
     "info": """examples:
   lammps-susp info
 """,
+    "analyze": """examples:
+  lammps-susp analyze out/jeffery-c            Jeffery orbit of body 1 -> jeffery.json, PNGs
+  lammps-susp analyze out/jeffery-c --body 2
+""",
 }
 
 
@@ -68,6 +72,15 @@ def build_parser() -> argparse.ArgumentParser:
                                    "lmp and writes its outputs into the current folder.")
     p.add_argument("scene", nargs="?", help="scene file (default: built-in Couette scene)")
 
+    p = sub.add_parser("analyze", help="compare a body's rotation with Jeffery's orbit",
+                       epilog=EPILOG["analyze"],
+                       formatter_class=argparse.RawDescriptionHelpFormatter,
+                       description="Measure the Jeffery period of a spheroid in a sheared run "
+                                   "and compare it with eq. 28; writes OUT/jeffery.json and "
+                                   "PNG plots of phi(t) and dphi/dt against phi.")
+    p.add_argument("output", help="output folder of a run")
+    p.add_argument("--body", type=_positive_int, default=1, help="body index (default 1)")
+
     sub.add_parser("info", help="show the installation (LAMMPS, plugin, mpirun)",
                    epilog=EPILOG["info"], formatter_class=argparse.RawDescriptionHelpFormatter)
     return parser
@@ -105,6 +118,28 @@ def _cmd_render(args) -> int:
     return 0
 
 
+def _cmd_analyze(args) -> int:
+    import json
+
+    from . import analysis, outputs
+
+    out = Path(args.output)
+    if not (out / outputs.SUMMARY).exists():
+        raise SceneError(f"'{out}' is not the output folder of a run (no {outputs.SUMMARY})")
+    result = analysis.jeffery(out, args.body)
+    outputs.write_json(out / "jeffery.json", result)
+    plots = analysis.plot_jeffery(out, args.body)
+    if result["period_measured"] is None:
+        print(f"body {args.body}: no complete half period yet (analytic period "
+              f"{result['period_analytic']:.4g} s); see {plots[0]}")
+    else:
+        print(f"body {args.body}: r_e = {result['aspect_ratio']:.3g}, period "
+              f"{result['period_measured']:.4g} s measured over {result['n_half_periods']} half "
+              f"period(s), {result['period_analytic']:.4g} s analytic (eq. 28), error "
+              f"{100 * result['period_rel_error']:+.2f} % -> {out / 'jeffery.json'}")
+    return 0
+
+
 def _cmd_info(_args) -> int:
     from . import __version__, _env
 
@@ -130,15 +165,19 @@ def main(argv: list[str] | None = None) -> int:
     if args.command is None:
         parser.print_help()
         return 2
-    handler = {"run": _cmd_run, "render": _cmd_render, "info": _cmd_info}[args.command]
+    handler = {"run": _cmd_run, "render": _cmd_render, "info": _cmd_info,
+               "analyze": _cmd_analyze}[args.command]
     try:
         return handler(args)
     except (SceneError, OutputExistsError) as err:
         print(f"lammps-susp: error: {err}", file=sys.stderr)
         return 2
-    except (LammpsRunError, SetupError, SuspError) as err:
+    except (LammpsRunError, SetupError) as err:
         print(f"lammps-susp: error: {err}", file=sys.stderr)
         return 1
+    except SuspError as err:  # e.g. analysis of a folder that lacks what it needs
+        print(f"lammps-susp: error: {err}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print("lammps-susp: interrupted", file=sys.stderr)
         return 130

@@ -62,10 +62,12 @@ class _Progress:
 PROGRESS_ENV = "LAMMPS_SUSP_PROGRESS"
 
 
-def execute(out: str | Path, progress: bool = True) -> dict:
+def execute(out: str | Path, progress: bool = True, finalize_mpi: bool = False) -> dict:
     """Run the job prepared in ``out``; returns the summary (also in summary.json).
 
-    ``progress``: show a bar on stderr (rank 0 only).
+    ``progress``: show a bar on stderr (rank 0 only). ``finalize_mpi``: end MPI when done
+    (an mpirun rank): every rank waits there until rank 0 has written the outputs; a rank
+    that left without it would make mpirun kill the others.
     """
     out = Path(out).resolve()
     job = outputs.read_json(out / outputs.JOB)
@@ -79,7 +81,6 @@ def execute(out: str | Path, progress: bool = True) -> dict:
     lmp = lammps(cmdargs=["-nocite", "-screen", "none", "-log", str(out / outputs.LOG),
                           "-var", "out", str(out)])
     me = lmp.extract_setting("world_rank")
-    n_ranks = lmp.extract_setting("world_size")
     n_steps, dt = job["n_steps"], job["dt"]
     status, done, loop_seconds = "ok", 0, 0.0
     natoms = 0
@@ -106,35 +107,51 @@ def execute(out: str | Path, progress: bool = True) -> dict:
     except KeyboardInterrupt:
         status = f"interrupted at step {done} of {n_steps}"
     except SetupError:
+        lmp.close()
         raise
     except Exception as err:  # LAMMPS errors arrive as plain exceptions
         status = f"LAMMPS error at step {done}: {str(err).strip()}"
     finally:
         bar.close()
-        version = str(lmp.version())
-        lmp.close()
+    try:
+        summary = _summarize(out, job, lmp, status, done, natoms, loop_seconds)
+    finally:
+        if finalize_mpi:
+            lmp.finalize()
+        else:
+            lmp.close()
+    return summary
 
+
+def _summarize(out: Path, job: dict, lmp, status: str, done: int, natoms: int,
+               loop_seconds: float) -> dict:
+    """summary.json, profile.csv and bodies.csv (written by rank 0)."""
+    dt = job["dt"]
     summary = {
         "scene": job["scene"],
         "status": status,
         "n_particles": job["n_particles"],
         "n_steps": done,
-        "n_steps_planned": n_steps,
+        "n_steps_planned": job["n_steps"],
         "dt": dt,
         "end_time": done * dt,
         "output_interval": job["output_interval"],
         "wall_time_s": loop_seconds,
         "atom_steps_per_s": natoms * done / loop_seconds if loop_seconds > 0 else 0.0,
-        "n_ranks": n_ranks,
-        "lammps_version": version,
+        "n_ranks": lmp.extract_setting("world_size"),
+        "lammps_version": str(lmp.version()),
         "lammps_wheel": _env.lammps_wheel_version(),
         **{k: v for k, v in job.items() if k not in ("scene", "n_particles", "n_steps", "dt",
                                                       "output_interval")},
     }
-    if me == 0:
+    if lmp.extract_setting("world_rank") == 0:
         raw = out / outputs.PROFILE_RAW
         if raw.exists():
             summary["n_outputs"] = outputs.write_profile_csv(raw, out / outputs.PROFILE, dt)
+        raw = out / outputs.BODIES_RAW
+        if raw.exists() and job.get("bodies"):
+            orientations = {b["index"]: b["orientation"] for b in job["bodies"]}
+            outputs.write_bodies_csv(raw, out / outputs.BODIES, dt, orientations)
         outputs.write_json(out / outputs.SUMMARY, summary)
     return summary
 
@@ -145,7 +162,8 @@ def main(argv: list[str] | None = None) -> int:
         print("usage: python -m lammps_susp.driver OUTPUT_FOLDER", file=sys.stderr)
         return 2
     try:
-        summary = execute(argv[0], progress=os.environ.get(PROGRESS_ENV) == "1")
+        summary = execute(argv[0], progress=os.environ.get(PROGRESS_ENV) == "1",
+                          finalize_mpi=True)
     except (SetupError, LammpsRunError) as err:
         print(f"lammps-susp: {err}", file=sys.stderr)
         return 1

@@ -10,12 +10,71 @@ whole number of lattice spacings.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
+from .errors import SceneError
 from .kernel import SUPPORT_FACTOR, WALL_LAYERS, lattice_number_density
-from .scene import Scene
+from .scene import Body, Scene
+
+#: fluid sites closer than this (in lattice spacings) to a body particle are removed: lattice
+#: bodies sit on fluid sites (distance 0, the next site is 1 dx away); off-lattice point sets
+#: remove every site within the half-diagonal of a lattice cell (0.87 dx) of a point
+OVERLAP_LATTICE = 0.5
+OVERLAP_POINTS = 0.9
+#: bodies must start at least this many lattice spacings from walls and other bodies
+#: (surface to surface: each particle stands for a cube of side dx)
+MIN_GAP = 1.0
+
+
+def rotation_matrix(q) -> np.ndarray:
+    """Rotation matrix of the unit quaternion (w, x, y, z)."""
+    w, x, y, z = q
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+@dataclass(frozen=True, eq=False)
+class BodyGeometry:
+    """The particles of one rigid body."""
+
+    body: Body
+    unwrapped: np.ndarray  #: (n, 3) positions [m], contiguous across periodic boundaries
+    box: tuple  #: the box, for wrapping
+    overlap_cutoff: float  #: fluid sites closer than this to a body particle are removed [m]
+
+    @property
+    def n_particles(self) -> int:
+        return len(self.unwrapped)
+
+    @property
+    def images(self) -> np.ndarray:
+        """(n, 3) periodic image of each particle (z always 0)."""
+        lengths = np.array([self.box[0][1] - self.box[0][0], self.box[1][1] - self.box[1][0]])
+        lo = np.array([self.box[0][0], self.box[1][0]])
+        img = np.zeros((self.n_particles, 3), dtype=int)
+        img[:, :2] = np.floor((self.unwrapped[:, :2] - lo) / lengths).astype(int)
+        return img
+
+    @property
+    def positions(self) -> np.ndarray:
+        """(n, 3) positions wrapped into the box [m]."""
+        lengths = np.array([self.box[0][1] - self.box[0][0], self.box[1][1] - self.box[1][0],
+                            0.0])
+        return self.unwrapped - self.images * lengths
+
+    @property
+    def center_of_mass(self) -> np.ndarray:
+        return self.unwrapped.mean(axis=0)
+
+    @property
+    def extent(self) -> float:
+        """Largest distance of a particle from the centre of mass [m]."""
+        return float(np.linalg.norm(self.unwrapped - self.center_of_mass, axis=1).max())
 
 
 @dataclass(frozen=True)
@@ -28,6 +87,8 @@ class Geometry:
     n_layers_wall: int  #: layers of each wall
     height: float  #: channel height [m]
     lattice_number_density: float  #: n0 = sum_j W on the full lattice [1/m^3]
+    bodies: tuple[BodyGeometry, ...] = ()
+    n_fluid_removed: int = 0  #: fluid sites taken by bodies
 
     @property
     def lx(self) -> float:
@@ -53,7 +114,7 @@ class Geometry:
 
     @property
     def n_fluid(self) -> int:
-        return self.nx * self.ny * self.n_layers_fluid
+        return self.nx * self.ny * self.n_layers_fluid - self.n_fluid_removed
 
     @property
     def n_wall_each(self) -> int:
@@ -62,12 +123,15 @@ class Geometry:
     @property
     def counts(self) -> dict[str, int]:
         """Particles by kind."""
-        return {"fluid": self.n_fluid, "wall_bottom": self.n_wall_each,
-                "wall_top": self.n_wall_each}
+        counts = {"fluid": self.n_fluid, "wall_bottom": self.n_wall_each,
+                  "wall_top": self.n_wall_each}
+        if self.bodies:
+            counts["bodies"] = sum(b.n_particles for b in self.bodies)
+        return counts
 
     @property
     def n_particles(self) -> int:
-        return sum(self.counts.values())
+        return self.n_fluid + 2 * self.n_wall_each + sum(b.n_particles for b in self.bodies)
 
     def layer_heights(self, kind: str = "fluid") -> np.ndarray:
         """z of the lattice layers of the fluid or of a wall [m]."""
@@ -95,7 +159,7 @@ def build_geometry(scene: Scene) -> Geometry:
     d = scene.domain
     dx = d.spacing
     support = SUPPORT_FACTOR * dx
-    return Geometry(
+    geo = Geometry(
         spacing=dx,
         support=support,
         nx=int(round(d.lx / dx)),
@@ -105,3 +169,108 @@ def build_geometry(scene: Scene) -> Geometry:
         height=d.height,
         lattice_number_density=lattice_number_density(dx, support),
     )
+    if not scene.bodies:
+        return geo
+    bodies = tuple(_body_particles(body, geo, scene.source) for body in scene.bodies)
+    _check_clearances(bodies, geo, scene.source)
+    removed = _removed_fluid_sites(bodies, geo)
+    return Geometry(**{**geo.__dict__, "bodies": bodies, "n_fluid_removed": len(removed)})
+
+
+def _body_particles(body: Body, geo: Geometry, source: str) -> BodyGeometry:
+    """Lattice sites inside the shape (or the given points), in unwrapped coordinates."""
+    dx = geo.spacing
+    rot = rotation_matrix(body.orientation)
+    center = np.asarray(body.center)
+    if body.shape == "points":
+        positions = body.points @ rot.T + center
+        cutoff = OVERLAP_POINTS * dx
+    else:
+        reach = max(body.half_axes)
+        lo = np.floor((center - reach) / dx - 0.5).astype(int)
+        hi = np.ceil((center + reach) / dx - 0.5).astype(int)
+        axes = [np.arange(lo[k], hi[k] + 1) for k in range(3)]
+        idx = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+        sites = (idx + 0.5) * dx
+        local = (sites - center) @ rot  # body-frame coordinates
+        inside = np.sum((local / np.asarray(body.half_axes)) ** 2, axis=1) <= 1.0
+        positions = sites[inside]
+        cutoff = OVERLAP_LATTICE * dx
+    if len(positions) == 0:
+        raise SceneError(f"{source}: [[bodies]] #{body.index}: {body.label} holds no lattice "
+                         "site: it is smaller than the lattice spacing")
+    for axis, length in ((0, geo.lx), (1, geo.ly)):
+        span = positions[:, axis].max() - positions[:, axis].min() + dx
+        if span + MIN_GAP * dx > length:
+            raise SceneError(f"{source}: [[bodies]] #{body.index}: {body.label} spans "
+                             f"{span:.4g} m along {'xy'[axis]}, too much for the periodic box of "
+                             f"{length:.4g} m (it would touch its own image)")
+    return BodyGeometry(body=body, unwrapped=positions, box=geo.box, overlap_cutoff=cutoff)
+
+
+def _check_clearances(bodies, geo: Geometry, source: str) -> None:
+    """Refuse bodies that overlap or come closer than MIN_GAP lattice spacings."""
+    dx = geo.spacing
+    need = MIN_GAP * dx
+
+    def refuse_if_close(b, other: str, gap: float) -> None:
+        if gap >= need * (1 - 1e-9):
+            return
+        what = "overlaps" if gap < -1e-9 * dx else "is too close to"
+        raise SceneError(
+            f"{source}: [[bodies]] #{b.body.index}: {b.body.label} {what} {other}: surface gap "
+            f"{gap:.4g} m; bodies must start at least one lattice spacing ({need:.4g} m) from "
+            "walls and other bodies")
+
+    for b in bodies:
+        z = b.unwrapped[:, 2]
+        refuse_if_close(b, "the bottom wall", z.min() - 0.5 * dx)
+        refuse_if_close(b, "the top wall", geo.height - z.max() - 0.5 * dx)
+    lengths = np.array([geo.lx, geo.ly, np.inf])
+    for i, a in enumerate(bodies):
+        for b in bodies[i + 1:]:
+            refuse_if_close(a, b.body.label, _min_distance(a.unwrapped, b.unwrapped, lengths) - dx)
+
+
+def _min_image(d: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+    finite = np.isfinite(lengths)
+    d = d.copy()
+    d[..., finite] -= lengths[finite] * np.round(d[..., finite] / lengths[finite])
+    return d
+
+
+def _min_distance(p: np.ndarray, q: np.ndarray, lengths: np.ndarray) -> float:
+    """Smallest periodic distance between two point sets (chunked brute force)."""
+    cp, cq = p.mean(axis=0), q.mean(axis=0)
+    rp = np.linalg.norm(p - cp, axis=1).max()
+    rq = np.linalg.norm(q - cq, axis=1).max()
+    shift = _min_image(cq - cp, lengths)
+    q = q - (cq - cp) + shift  # bring q next to p
+    centre_distance = np.linalg.norm(shift)
+    # only points near the other body's bounding sphere can be the closest pair
+    margin = centre_distance - rp - rq
+    if margin > 0:
+        p = p[np.linalg.norm(p - (cp + shift), axis=1) <= rq + margin + 1e-12 + rp]
+    best = np.inf
+    for start in range(0, len(p), 512):
+        d = p[start:start + 512, None, :] - q[None, :, :]
+        best = min(best, float(np.sqrt(np.min(np.sum(d * d, axis=-1)))))
+    return best
+
+
+def _removed_fluid_sites(bodies, geo: Geometry) -> set:
+    """Fluid lattice sites (i, j, k) within a body's overlap cutoff of one of its particles."""
+    dx = geo.spacing
+    removed: set = set()
+    offsets = np.stack(np.meshgrid(*(np.arange(-1, 3),) * 3, indexing="ij"),
+                       axis=-1).reshape(-1, 3)
+    for b in bodies:
+        base = np.floor(b.unwrapped / dx - 0.5).astype(int)
+        cand = (base[:, None, :] + offsets[None, :, :])
+        dist = np.linalg.norm((cand + 0.5) * dx - b.unwrapped[:, None, :], axis=-1)
+        near = cand[dist < b.overlap_cutoff]
+        near = near[(near[:, 2] >= 0) & (near[:, 2] < geo.n_layers_fluid)]
+        near[:, 0] %= geo.nx
+        near[:, 1] %= geo.ny
+        removed.update(map(tuple, near))
+    return removed

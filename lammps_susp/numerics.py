@@ -28,6 +28,9 @@ from .geometry import Geometry
 from .scene import Scene
 
 DENSITY_VARIATION = 0.01  #: delta: target relative density variation
+SKIN_FACTOR = 0.3  #: neighbour skin in lattice spacings
+CONTACT_RANGE = 0.5  #: default 1/tau in lattice spacings
+CONTACT_CUTOFF = 5.0  #: the contact force is cut off at s = CONTACT_CUTOFF / tau
 BACKGROUND_PRESSURE_FACTOR = 0.05  #: p0 = factor * rho0 c^2
 DT_SAFETY = 0.8  #: dt = DT_SAFETY * eq. 26 limit
 DEFAULT_OUTPUTS = 20  #: outputs per run when output_interval is not given
@@ -47,6 +50,10 @@ class Numerics:
     dt_limited_by: str = ""  #: the eq. 26 term that sets the stability limit
     n_steps: int = 0
     output_every: int = 1  #: steps between outputs
+    skin: float = 0.0  #: neighbour skin [m]
+    comm_cutoff: float | None = None  #: ghost cutoff when bodies need more than the pair's [m]
+    body_mass: tuple[float, ...] = ()  #: particle mass of each body [kg]
+    contact: "ContactParameters | None" = None
 
     @property
     def end_time(self) -> float:
@@ -63,6 +70,19 @@ class Numerics:
     @property
     def mach(self) -> float:
         return self.reference_velocity / self.sound_speed
+
+
+@dataclass(frozen=True)
+class ContactParameters:
+    """pair_coeff I J F0 tau d0 rc of repulsion/exp, and where the defaults came from."""
+
+    f0: float  #: [N m]
+    tau: float  #: [1/m]
+    d0: float  #: contact distance [m] (one lattice spacing)
+    cutoff: float  #: rc = d0 + 5/tau [m]
+    force_scale: float  #: F_c = F0 tau, the force at gap 1/tau is 0.58 F_c [N]
+    walls: bool
+    reason: str
 
 
 def reference_velocity(scene: Scene) -> float:
@@ -129,8 +149,18 @@ def choose_numerics(scene: Scene, geometry: Geometry) -> Numerics:
     output_every = max(1, math.ceil(interval / dt_wanted * (1.0 - 1e-12)))
     dt = interval / output_every
     n_steps = max(1, math.ceil(run.end_time / dt * (1.0 - 1e-12)))
+    n0 = geometry.lattice_number_density
+    skin = SKIN_FACTOR * geometry.spacing
+    comm_cutoff = None
+    if geometry.bodies:
+        # fix rigid/small needs every atom of a body within the ghost cutoff of the body's
+        # owner atom (the one nearest the body's centre): extent + a lattice spacing margin
+        largest = max(b.extent for b in geometry.bodies) + 2.0 * geometry.spacing + skin
+        comm_cutoff = max(largest, geometry.support + skin)
+    body_mass = tuple((b.body.density or fluid.density) / n0 for b in geometry.bodies)
+    contact = contact_parameters(scene, geometry) if len(geometry.bodies) >= 2 else None
     return Numerics(
-        mass=fluid.density / geometry.lattice_number_density,
+        mass=fluid.density / n0,
         rest_density=fluid.density,
         viscosity=fluid.viscosity,
         sound_speed=c,
@@ -142,4 +172,45 @@ def choose_numerics(scene: Scene, geometry: Geometry) -> Numerics:
         dt_limited_by=limited_by,
         n_steps=n_steps,
         output_every=output_every,
+        skin=skin,
+        comm_cutoff=comm_cutoff,
+        body_mass=body_mass,
+        contact=contact,
     )
+
+
+def contact_parameters(scene: Scene, geometry: Geometry) -> ContactParameters:
+    """Defaults of the exponential contact force, each with its reason.
+
+    * tau = 2/dx: the force acts over about half a lattice spacing of the particle-level gap
+      s = r - dx, i.e. when two bodies come closer than about one fluid layer;
+    * F0 = F_c / tau with F_c the larger of the Stokes drag 6 pi mu a U of the largest body
+      (radius a of its volume-equivalent sphere, U the reference velocity or nu/a if that is
+      smaller) and its net weight |rho_b - rho| V |g|: at a gap of 1/tau the contact force is
+      0.58 F_c, at a tenth of that 10 F_c, enough to stop bodies pushed together by the flow.
+    """
+    dx = geometry.spacing
+    fluid = scene.fluid
+    c = scene.contact
+    tau = c.tau if c.tau is not None else 1.0 / (CONTACT_RANGE * dx)
+    reason = "given" if c.f0 is not None else ""
+    if c.f0 is not None:
+        f0 = c.f0
+        force_scale = f0 * tau
+    else:
+        nu = fluid.viscosity / fluid.density
+        n0 = geometry.lattice_number_density
+        g = math.hypot(*scene.body_force)
+        drag = weight = 0.0
+        for b in geometry.bodies:
+            volume = b.n_particles / n0
+            radius = (3.0 * volume / (4.0 * math.pi)) ** (1.0 / 3.0)
+            speed = max(reference_velocity(scene), nu / radius)
+            drag = max(drag, 6.0 * math.pi * fluid.viscosity * radius * speed)
+            rho_b = b.body.density or fluid.density
+            weight = max(weight, abs(rho_b - fluid.density) * volume * g)
+        force_scale = max(drag, weight)
+        reason = "net weight of the heaviest body" if weight > drag else "Stokes drag"
+        f0 = force_scale / tau
+    return ContactParameters(f0=f0, tau=tau, d0=dx, cutoff=dx + CONTACT_CUTOFF / tau,
+                             force_scale=force_scale, walls=c.walls, reason=reason)

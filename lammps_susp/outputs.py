@@ -8,6 +8,9 @@ Contract (documented in the README):
 ``profile.lammps``         LAMMPS's raw slab averages (fix ave/chunk)
 ``profile.csv``            time, z, vx: mean fluid x-velocity in slabs of one lattice spacing,
                            z from the bottom wall's fluid-side surface
+``bodies.lammps``          LAMMPS's raw per-body state (compute rigid/local, dump local)
+``bodies.csv``             time, body, x, y, z, vx, vy, vz, wx, wy, wz, qw, qx, qy, qz,
+                           fx, fy, fz, ax, ay, az, theta, phi: one row per body and output
 ``summary.json``           the run: scene, particle counts, steps, dt, timing, status, ...
 ``job.json``               what the run layer needs to drive LAMMPS (written before the run)
 """
@@ -18,6 +21,8 @@ import csv
 import json
 from pathlib import Path
 
+import numpy as np
+
 from .errors import OutputExistsError
 
 INPUT = "input.lmp"
@@ -25,11 +30,16 @@ LOG = "log.lammps"
 DUMP = "particles.lammpstrj"
 PROFILE_RAW = "profile.lammps"
 PROFILE = "profile.csv"
+BODIES_RAW = "bodies.lammps"
+BODIES = "bodies.csv"
 SUMMARY = "summary.json"
 JOB = "job.json"
 SCENE_COPY = "scene.toml"
 
-RESULT_FILES = (INPUT, LOG, DUMP, PROFILE_RAW, PROFILE, SUMMARY, JOB, SCENE_COPY)
+RESULT_FILES = (INPUT, LOG, DUMP, PROFILE_RAW, PROFILE, BODIES_RAW, BODIES, SUMMARY, JOB,
+                SCENE_COPY)
+BODY_COLUMNS = ["time", "body", "x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz",
+                "qw", "qx", "qy", "qz", "fx", "fy", "fz", "ax", "ay", "az", "theta", "phi"]
 
 
 def prepare_folder(out: Path, overwrite: bool) -> None:
@@ -97,3 +107,74 @@ def write_profile_csv(raw: Path, out: Path, dt: float) -> int:
             for row in rows:
                 writer.writerow([repr(time), repr(row[1]), repr(row[3])])
     return len(blocks)
+
+
+def read_dump_local(path: Path) -> list[tuple[int, list[str], np.ndarray]]:
+    """Frames of a LAMMPS ``dump local`` file: (timestep, column names, rows)."""
+    frames = []
+    with open(path) as handle:
+        lines = iter(handle)
+        for line in lines:
+            if not line.startswith("ITEM: TIMESTEP"):
+                continue
+            step = int(next(lines))
+            next(lines)  # ITEM: NUMBER OF ENTRIES
+            n = int(next(lines))
+            header = next(lines)
+            while not header.startswith("ITEM: ENTRIES"):
+                header = next(lines)
+            columns = header.split()[2:]
+            rows = [next(lines).split() for _ in range(n)]
+            frames.append((step, columns, np.array(rows, dtype=float).reshape(n, len(columns))))
+    return frames
+
+
+def quaternion_multiply(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Hamilton product of quaternions (w, x, y, z), broadcasting over leading axes."""
+    w1, x1, y1, z1 = np.moveaxis(p, -1, 0)
+    w2, x2, y2, z2 = np.moveaxis(q, -1, 0)
+    return np.stack([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2],
+                    axis=-1)
+
+
+def rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Rotate vector v by unit quaternion q (w, x, y, z)."""
+    qv = np.concatenate([np.zeros(v.shape[:-1] + (1,)), v], axis=-1)
+    conj = q * np.array([1.0, -1.0, -1.0, -1.0])
+    return quaternion_multiply(quaternion_multiply(q, qv), conj)[..., 1:]
+
+
+def write_bodies_csv(raw: Path, out: Path, dt: float, orientations: dict[int, list]) -> int:
+    """bodies.lammps -> bodies.csv; returns the number of output times.
+
+    LAMMPS's quaternion turns the principal axes of a body's inertia into the lab frame; the
+    scene's orientation turns the body's own axes (a, b, c) into it. The body's orientation
+    at time t is (q_lammps(t) q_lammps(0)^-1) q_scene: the rotation since the start applied
+    to the orientation the scene gave.
+    """
+    frames = read_dump_local(raw)
+    q0_lammps: dict[int, np.ndarray] = {}
+    with open(out, "w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(BODY_COLUMNS)
+        for step, columns, rows in frames:
+            col = {name: k for k, name in enumerate(columns)}
+            for row in sorted(rows, key=lambda r: r[col["body"]]):
+                body = int(row[col["body"]])
+                q = np.array([row[col[k]] for k in ("qw", "qx", "qy", "qz")])
+                q0 = q0_lammps.setdefault(body, q)
+                q_rel = quaternion_multiply(q, q0 * np.array([1.0, -1.0, -1.0, -1.0]))
+                q_body = quaternion_multiply(q_rel, np.asarray(orientations[body], dtype=float))
+                q_body /= np.linalg.norm(q_body)
+                if q_body[0] < 0.0:
+                    q_body = -q_body
+                axis = rotate(q_body, np.array([1.0, 0.0, 0.0]))
+                theta = float(np.arccos(np.clip(axis[1], -1.0, 1.0)))
+                phi = float(np.arctan2(axis[0], axis[2]))
+                values = [step * dt, body] + [row[col[k]] for k in (
+                    "x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz")] + list(q_body) + [
+                    row[col[k]] for k in ("fx", "fy", "fz")] + list(axis) + [theta, phi]
+                writer.writerow([repr(float(v)) if k != 1 else str(int(v))
+                                 for k, v in enumerate(values)])
+    return len(frames)

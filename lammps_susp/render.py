@@ -15,9 +15,8 @@ import jinja2
 from . import __version__
 from .plan import Plan
 
-#: neighbour skin in lattice spacings
-SKIN_FACTOR = 0.3
 TYPES = {"fluid": 1, "wall": 2}
+FIRST_BODY_TYPE = 3
 
 
 def templates_dir() -> Path:
@@ -41,6 +40,61 @@ def _environment() -> jinja2.Environment:
     )
 
 
+def body_types(plan: Plan) -> list[int]:
+    """Atom type of each body: one type per distinct body particle mass, from 3."""
+    types: dict[float, int] = {}
+    for mass in plan.numerics.body_mass:
+        types.setdefault(mass, FIRST_BODY_TYPE + len(types))
+    return [types[m] for m in plan.numerics.body_mass]
+
+
+def _sph_args(plan: Plan, solid_types: list[int]) -> str:
+    num, geo = plan.numerics, plan.geometry
+    args = (f"fluid {TYPES['fluid']} solid {' '.join(map(str, solid_types))} "
+            f"rho0 {num.rest_density!r} c {num.sound_speed!r} mu {num.viscosity!r} "
+            f"cutoff {geo.support!r} p0 {num.background_pressure!r}")
+    if any(plan.scene.body_force):
+        args += " gravity " + " ".join(repr(x) for x in plan.scene.body_force)
+    if geo.bodies:
+        # torque consistent with the symmetric stress: without it a sphere in shear turns
+        # about 1.5x too fast (custom_src/doc/pair_sph_adami.rst)
+        args += " rigid yes"
+    return args
+
+
+def _bodies(plan: Plan, types: list[int]) -> list[dict]:
+    out, first = [], 1
+    for bg, t in zip(plan.geometry.bodies, types):
+        n = bg.n_particles
+        images = []  # runs of consecutive atom IDs with the same non-zero image
+        for k, img in enumerate(bg.images):
+            if not img.any():
+                continue
+            image = [int(v) for v in img]
+            if images and images[-1]["image"] == image and images[-1]["last"] == first + k - 1:
+                images[-1]["last"] = first + k
+            else:
+                images.append({"first": first + k, "last": first + k, "image": image})
+        out.append({"index": bg.body.index, "shape": bg.body.shape, "n": n, "type": t,
+                    "first_id": first, "last_id": first + n - 1,
+                    "positions": bg.positions.tolist(), "images": images,
+                    "overlap_cutoff": bg.overlap_cutoff})
+        first += n
+    return out
+
+
+def _contact(plan: Plan, types: list[int]) -> dict | None:
+    c = plan.numerics.contact
+    if c is None:
+        return None
+    lo, hi = min(types), max(types)
+    span = f"{lo}*{hi}" if hi > lo else f"{lo}"
+    pairs = [{"types": f"{span} {span}"}]
+    if c.walls:
+        pairs.append({"types": f"{TYPES['wall']} {span}"})
+    return {"f0": c.f0, "tau": c.tau, "d0": c.d0, "cutoff": c.cutoff, "pairs": pairs}
+
+
 def context(plan: Plan) -> dict:
     """Plain values for the templates."""
     scene, geo, num = plan.scene, plan.geometry, plan.numerics
@@ -48,30 +102,43 @@ def context(plan: Plan) -> dict:
     g_mag = math.hypot(*g)
     body_force = None
     if g_mag > 0.0:
-        body_force = {"vector": list(g), "magnitude": g_mag,
-                      "direction": [x / g_mag for x in g]}
+        body_force = {"magnitude": g_mag, "direction": [x / g_mag for x in g]}
     walls = [("wall_bottom", scene.walls.bottom), ("wall_top", scene.walls.top)]
+    btypes = body_types(plan)
+    distinct = sorted(set(btypes))
+    masses = [{"type": t, "mass": num.mass} for t in TYPES.values()]
+    masses += [{"type": t, "mass": m} for t, m in sorted(dict(zip(btypes, num.body_mass)).items())]
+    ramps = []
+    if scene.initial_velocity == "couette":
+        for k, name in ((0, "vx"), (1, "vy")):
+            if scene.walls.bottom[k] != 0.0 or scene.walls.top[k] != 0.0:
+                ramps.append({"component": name, "bottom": scene.walls.bottom[k],
+                              "top": scene.walls.top[k]})
     return {
         "version": __version__,
         "scene_name": scene.name,
         "source": scene.source,
-        "atom_style": "atomic",
-        "n_types": len(TYPES),
+        "atom_style": "bond" if geo.bodies else "atomic",
+        "n_types": len(TYPES) + len(distinct),
         "types": TYPES,
+        "body_types": distinct,
         "spacing": geo.spacing,
         "box": [list(b) for b in geo.box],
         "height": geo.height,
-        "mass_by_type": [{"type": t, "mass": num.mass} for t in TYPES.values()],
-        "rho0": num.rest_density,
-        "sound_speed": num.sound_speed,
-        "viscosity": num.viscosity,
-        "support": geo.support,
-        "background_pressure": num.background_pressure,
+        "mass_by_type": masses,
+        "sph_args": _sph_args(plan, [TYPES["wall"]] + distinct),
         "body_force": body_force,
-        "skin": SKIN_FACTOR * geo.spacing,
+        "mobile_group": "mobile" if geo.bodies else "fluid",
+        "skin": num.skin,
+        "comm_cutoff": num.comm_cutoff,
         "dt": num.dt,
+        "initial_ramps": ramps,
         "moving_walls": [{"group": name, "velocity": list(v)} for name, v in walls
                          if any(x != 0.0 for x in v)],
+        "bodies": _bodies(plan, btypes),
+        "n_body_particles": sum(b.n_particles for b in geo.bodies),
+        "contact": _contact(plan, btypes),
+        "dump_extra": "mol " if geo.bodies else "",
         "output_every": num.output_every,
         "n_steps": num.n_steps,
     }
@@ -79,7 +146,8 @@ def context(plan: Plan) -> dict:
 
 def render_input(plan: Plan, include_run: bool = True) -> str:
     """The LAMMPS input of a plan; without the final ``run`` when the caller drives the run."""
-    template = _environment().get_template("channel.lmp.j2")
+    name = "suspension.lmp.j2" if plan.geometry.bodies else "channel.lmp.j2"
+    template = _environment().get_template(name)
     text = template.render(context(plan))
     if not include_run:
         head, sep, _ = text.rpartition("# ---- run\n")

@@ -61,6 +61,19 @@ def job_description(plan: Plan) -> dict:
         "dt_limited_by": num.dt_limited_by,
         "wall_velocity": {"top": list(scene.walls.top), "bottom": list(scene.walls.bottom)},
         "body_force": list(scene.body_force),
+        "initial_velocity": scene.initial_velocity,
+        "bodies": [{
+            "index": bg.body.index, "shape": bg.body.shape,
+            "half_axes": list(bg.body.half_axes), "center": list(bg.body.center),
+            "orientation": list(bg.body.orientation),
+            "density": bg.body.density or scene.fluid.density,
+            "points_file": bg.body.points_file, "n_particles": bg.n_particles,
+            "particle_mass": mass, "mass": mass * bg.n_particles,
+            "volume": bg.n_particles / geo.lattice_number_density,
+            "center_of_mass": bg.center_of_mass.tolist(), "extent": bg.extent,
+        } for bg, mass in zip(geo.bodies, num.body_mass)],
+        "contact": None if num.contact is None else dict(num.contact.__dict__),
+        "comm_cutoff": num.comm_cutoff,
         "lammps_susp_version": _package_version(),
     }
 

@@ -79,6 +79,42 @@ class RunSettings:
     output_interval: float | None = None  #: time between outputs [s]; None: end_time/20
 
 
+SHAPES = ("sphere", "spheroid", "ellipsoid", "points")
+Quaternion = tuple[float, float, float, float]
+
+
+@dataclass(frozen=True, eq=False)
+class Body:
+    """A rigid body: its shape in its own frame, where it is and how it is turned.
+
+    Half-axes (a, b, c) lie along the body's own x, y, z; the a-axis is the body's x-axis
+    (a spheroid's symmetry axis). ``orientation`` is the unit quaternion (w, x, y, z) that
+    turns the body frame into the lab frame.
+    """
+
+    index: int  #: position in the scene's [[bodies]] list, from 1
+    shape: str  #: sphere, spheroid, ellipsoid or points
+    half_axes: Vector  #: (a, b, c) [m]; for points: half the extent along the body axes
+    center: Vector  #: [m]; z from the bottom wall's fluid-side surface
+    orientation: Quaternion = (1.0, 0.0, 0.0, 0.0)
+    density: float | None = None  #: [kg/m^3]; None: the fluid's (neutrally buoyant)
+    points: Any = None  #: points bodies: (n, 3) body-frame coordinates [m], read-only
+    points_file: str | None = None
+
+    @property
+    def label(self) -> str:
+        return f"body {self.index} ({self.shape})"
+
+
+@dataclass(frozen=True)
+class Contact:
+    """Exponential repulsion between bodies (pair style repulsion/exp); None: defaults."""
+
+    f0: float | None = None  #: magnitude F0 [N m]
+    tau: float | None = None  #: inverse range [1/m]
+    walls: bool = False  #: bodies also repel the walls
+
+
 @dataclass(frozen=True)
 class Scene:
     name: str
@@ -87,6 +123,9 @@ class Scene:
     walls: Walls = field(default_factory=Walls)
     body_force: Vector = (0.0, 0.0, 0.0)  #: acceleration g on fluid (and bodies) [m/s^2]
     run: RunSettings = field(default_factory=lambda: RunSettings(end_time=1.0))
+    bodies: tuple[Body, ...] = ()
+    contact: Contact = field(default_factory=Contact)
+    initial_velocity: str = "rest"  #: fluid at rest, or "couette": the steady wall profile
     source: str = "<scene>"  #: where the scene came from (file path)
 
 
@@ -96,10 +135,11 @@ class Scene:
 class _Table:
     """One TOML table being read: typed getters that name the file, table and key."""
 
-    def __init__(self, data: Any, table: str, source: str):
+    def __init__(self, data: Any, table: str, source: str, label: str | None = None):
         self.table, self.source = table, source
+        self.label = label or f"[{table}]"
         if not isinstance(data, dict):
-            self.fail(f"[{table}] must be a table, got {type(data).__name__}")
+            self.fail(f"{self.label} must be a table, got {type(data).__name__}")
         self.data = data
         self.used: set[str] = set()
 
@@ -107,7 +147,7 @@ class _Table:
         raise SceneError(f"{self.source}: {message}")
 
     def _bad(self, key: str, value: Any, allowed: str):
-        self.fail(f"[{self.table}] {key} = {value!r}: {allowed}")
+        self.fail(f"{self.label} {key} = {value!r}: {allowed}")
 
     def has(self, key: str) -> bool:
         return key in self.data
@@ -116,7 +156,7 @@ class _Table:
         self.used.add(key)
         if key not in self.data:
             if required:
-                self.fail(f"[{self.table}] missing key '{key}' ({what})")
+                self.fail(f"{self.label} missing key '{key}' ({what})")
             return None
         return self.data[key]
 
@@ -164,10 +204,11 @@ class _Table:
         unknown = sorted(set(self.data) - self.used)
         if unknown:
             allowed = ", ".join(sorted(self.used))
-            self.fail(f"[{self.table}] unknown key '{unknown[0]}' (allowed: {allowed})")
+            self.fail(f"{self.label} unknown key '{unknown[0]}' (allowed: {allowed})")
 
 
-_TABLES = ("scene", "domain", "fluid", "walls", "body_force", "run")
+_TABLES = ("scene", "domain", "fluid", "walls", "body_force", "run", "bodies", "contact")
+INITIAL_VELOCITIES = ("rest", "couette")
 
 
 def load_scene(path: str | Path) -> Scene:
@@ -189,9 +230,6 @@ def load_scene(path: str | Path) -> Scene:
 def scene_from_dict(data: dict, source: str = "<scene>") -> Scene:
     """Validate a scene given as nested dictionaries (the structure of the TOML file)."""
     for name in data:
-        if name in ("bodies", "contact"):
-            raise SceneError(f"{source}: [{name}] is not supported yet: this version simulates "
-                             "single-phase flow between walls")
         if name not in _TABLES:
             raise SceneError(f"{source}: unknown table [{name}] (allowed: {', '.join(_TABLES)})")
     for name in ("scene", "domain", "fluid", "run"):
@@ -204,7 +242,9 @@ def scene_from_dict(data: dict, source: str = "<scene>") -> Scene:
 
     domain = _read_domain(_Table(data["domain"], "domain", source))
     walls = _read_walls(_Table(data.get("walls", {}), "walls", source))
-    fluid = _read_fluid(_Table(data["fluid"], "fluid", source), domain, walls)
+    fluid_table = _Table(data["fluid"], "fluid", source)
+    fluid_initial = _read_initial_velocity(fluid_table)
+    fluid = _read_fluid(fluid_table, domain, walls)
 
     body_force = (0.0, 0.0, 0.0)
     if "body_force" in data:
@@ -213,8 +253,12 @@ def scene_from_dict(data: dict, source: str = "<scene>") -> Scene:
         t.finish()
 
     run = _read_run(_Table(data["run"], "run", source))
+    bodies = _read_bodies(data.get("bodies", []), domain, source)
+    contact = _read_contact(_Table(data.get("contact", {}), "contact", source))
+    initial = fluid_initial
     return Scene(name=name, domain=domain, fluid=fluid, walls=walls, body_force=body_force,
-                 run=run, source=source)
+                 run=run, bodies=bodies, contact=contact, initial_velocity=initial,
+                 source=source)
 
 
 def _read_domain(t: _Table) -> Domain:
@@ -289,3 +333,158 @@ def _read_run(t: _Table) -> RunSettings:
         t.fail(f"[run] output_interval = {interval!r}: must not exceed end_time = {end_time!r}")
     t.finish()
     return RunSettings(end_time=end_time, dt=dt, output_interval=interval)
+
+
+def _read_initial_velocity(t: _Table) -> str:
+    value = t._get("initial_velocity", False, "rest or couette")
+    if value is None:
+        return "rest"
+    if value not in INITIAL_VELOCITIES:
+        t._bad("initial_velocity", value, f"must be one of {', '.join(INITIAL_VELOCITIES)}")
+    return value
+
+
+# ---------------------------------------------------------------------------- bodies
+
+_SHAPE_KEYS = {"sphere": ("radius",), "spheroid": ("a", "b"), "ellipsoid": ("a", "b", "c"),
+               "points": ("file",)}
+
+
+def _read_bodies(entries: Any, domain: Domain, source: str) -> tuple[Body, ...]:
+    if isinstance(entries, dict):
+        raise SceneError(f"{source}: bodies must be an array of tables: write [[bodies]]")
+    if not isinstance(entries, list):
+        raise SceneError(f"{source}: bodies must be an array of tables ([[bodies]])")
+    return tuple(_read_body(entry, k + 1, domain, source) for k, entry in enumerate(entries))
+
+
+def _read_body(data: Any, index: int, domain: Domain, source: str) -> Body:
+    t = _Table(data, "bodies", source, label=f"[[bodies]] #{index}")
+    shape = t._get("shape", True, f"one of {', '.join(SHAPES)}")
+    if shape not in SHAPES:
+        t._bad("shape", shape, f"unknown shape (allowed: {', '.join(SHAPES)})")
+    points = points_file = None
+    if shape == "sphere":
+        r = t.real("radius", "sphere radius, m")
+        half_axes = (r, r, r)
+    elif shape == "spheroid":
+        a = t.real("a", "half-axis along the symmetry axis, m")
+        b = t.real("b", "equatorial half-axis, m")
+        half_axes = (a, b, b)
+    elif shape == "ellipsoid":
+        half_axes = tuple(t.real(k, f"half-axis along the body's {axis}, m")
+                          for k, axis in zip("abc", "xyz"))
+    else:
+        points_file = t.string("file", "CSV or NPY file of body-frame coordinates, m")
+        points = _read_points(t, points_file)
+        half_axes = tuple(0.5 * (points.max(axis=0) - points.min(axis=0)))
+    center = t.vector("center", "centre of the body [x, y, z], m; z from the bottom wall")
+    orientation = _read_orientation(t)
+    density = t.real("density", "body density, kg/m^3", required=False)
+    t.finish()
+
+    dx = domain.spacing
+    thinnest = 2.0 * min(half_axes) + (dx if shape == "points" else 0.0)
+    if thinnest < 2.0 * dx * (1.0 - 1e-12):
+        what = "extent" if shape == "points" else "axis"
+        t.fail(f"{t.label} is too thin to resolve: its thinnest {what} is {thinnest:.4g} m, "
+               f"less than two lattice spacings (2 dx = {2 * dx:.4g} m)")
+    return Body(index=index, shape=shape, half_axes=half_axes, center=center,
+                orientation=orientation, density=density, points=points,
+                points_file=points_file)
+
+
+def _read_points(t: _Table, name: str):
+    import numpy as np
+
+    base = Path(t.source).parent if Path(t.source).is_file() else Path.cwd()
+    path = (base / name) if not Path(name).is_absolute() else Path(name)
+    if not path.is_file():
+        t._bad("file", name, f"points file not found ({path})")
+    try:
+        if path.suffix.lower() == ".npy":
+            points = np.load(path, allow_pickle=False)
+        else:
+            text = path.read_text()
+            rows = [line for line in text.splitlines()
+                    if line.strip() and not line.lstrip().startswith("#")]
+            if rows and not _is_numeric_row(rows[0]):
+                rows = rows[1:]  # a header line
+            points = np.array([[float(x) for x in row.replace(",", " ").split()]
+                               for row in rows], dtype=float)
+    except (OSError, ValueError) as err:
+        t._bad("file", name, f"points file cannot be read: {err}")
+    points = np.asarray(points, dtype=float)
+    if points.size == 0:
+        t._bad("file", name, "points file holds no points")
+    if points.ndim != 2 or points.shape[1] != 3:
+        t._bad("file", name, f"points file must hold rows of x, y, z; got shape {points.shape}")
+    if not np.all(np.isfinite(points)):
+        t._bad("file", name, "points file holds non-finite coordinates")
+    points = points.copy()
+    points.flags.writeable = False
+    return points
+
+
+def _is_numeric_row(row: str) -> bool:
+    try:
+        [float(x) for x in row.replace(",", " ").split()]
+    except ValueError:
+        return False
+    return True
+
+
+def _read_orientation(t: _Table) -> Quaternion:
+    has_angles = t.has("theta") or t.has("phi")
+    if has_angles and t.has("quaternion"):
+        t.fail(f"{t.label} give either theta/phi or a quaternion, not both")
+    if t.has("quaternion"):
+        value = t._get("quaternion", True, "[w, x, y, z]")
+        if (not isinstance(value, list) or len(value) != 4 or any(
+                isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x)
+                for x in value)):
+            t._bad("quaternion", value, "must be a list of four finite numbers [w, x, y, z]")
+        norm = math.sqrt(sum(x * x for x in value))
+        if norm < 1e-12:
+            t._bad("quaternion", value, "has zero length: it gives no orientation")
+        return tuple(float(x) / norm for x in value)
+    t.used.update({"quaternion"})
+    if not has_angles:
+        t.used.update({"theta", "phi"})
+        return (1.0, 0.0, 0.0, 0.0)
+    theta = t.real("theta", "angle between the a-axis and e_y, rad", required=False,
+                   positive=False, default=0.0)
+    phi = t.real("phi", "angle of the a-axis from e_z towards e_x, rad", required=False,
+                 positive=False, default=0.0)
+    return quaternion_from_angles(theta, phi)
+
+
+def quaternion_from_angles(theta: float, phi: float) -> Quaternion:
+    """Unit quaternion of R = R_y(phi) R_x(theta) B0 (w, x, y, z).
+
+    B0 turns the body's x, y, z axes onto e_y, e_z, e_x (the a-axis along the vorticity: theta
+    = 0); R_x(theta) tilts the a-axis from e_y towards e_z, R_y(phi) turns it about e_y from
+    e_z towards e_x. The a-axis ends along (sin theta sin phi, cos theta, sin theta cos phi).
+    """
+    def mul(p, q):
+        w1, x1, y1, z1 = p
+        w2, x2, y2, z2 = q
+        return (w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2)
+
+    b0 = (0.5, 0.5, 0.5, 0.5)  # rotation by 120 degrees about (1,1,1): x->y, y->z, z->x
+    rx = (math.cos(theta / 2), math.sin(theta / 2), 0.0, 0.0)
+    ry = (math.cos(phi / 2), 0.0, math.sin(phi / 2), 0.0)
+    q = mul(ry, mul(rx, b0))
+    norm = math.sqrt(sum(x * x for x in q))
+    return tuple(x / norm for x in q)
+
+
+def _read_contact(t: _Table) -> Contact:
+    f0 = t.real("f0", "repulsion magnitude F0, N m", required=False)
+    tau = t.real("tau", "inverse range of the repulsion, 1/m", required=False)
+    walls = t._get("walls", False, "true: bodies also repel the walls")
+    if walls is not None and not isinstance(walls, bool):
+        t._bad("walls", walls, "must be true or false")
+    t.finish()
+    return Contact(f0=f0, tau=tau, walls=bool(walls))

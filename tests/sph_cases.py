@@ -21,9 +21,13 @@ PARAMS = {
 }
 
 
-def channel_config(nx=8, ny=8, fluid_layers=8, wall_layers=4, seed=7, jitter=0.12):
+def channel_config(nx=8, ny=8, fluid_layers=8, wall_layers=4, seed=7, jitter=0.12,
+                   body_radius=1.3, omega=None):
     """A periodic channel (x, y) with walls in z, jittered positions, random velocities,
-    a solid cluster inside the fluid and a layer of the second fluid type."""
+    a solid cluster inside the fluid and a layer of the second fluid type.
+
+    With ``omega`` the cluster is a rigid body (molecule 1) moving with v = V + omega x r.
+    """
     rng = np.random.default_rng(seed)
     dx = PARAMS["dx"]
     nz = fluid_layers + 2 * wall_layers
@@ -33,7 +37,7 @@ def channel_config(nx=8, ny=8, fluid_layers=8, wall_layers=4, seed=7, jitter=0.1
     x[:, 2] -= wall_layers * dx
     wall = (sites[:, 2] < wall_layers) | (sites[:, 2] >= wall_layers + fluid_layers)
     centre = np.array([nx / 2, ny / 2, wall_layers + fluid_layers / 2]) - 0.5
-    body = np.linalg.norm(sites - centre, axis=1) < 1.3
+    body = np.linalg.norm(sites - centre, axis=1) < body_radius
     types = np.full(len(x), FLUID)
     types[sites[:, 2] == wall_layers + fluid_layers - 1] = FLUID2
     types[wall | body] = SOLID
@@ -45,9 +49,15 @@ def channel_config(nx=8, ny=8, fluid_layers=8, wall_layers=4, seed=7, jitter=0.1
     bottom = wall & (sites[:, 2] < wall_layers)
     v[top, 0], v[bottom, 0] = 0.01, -0.01
     v[body] = [0.002, 0.0, -0.001]
+    mol = np.zeros(len(x), dtype=int)
+    if omega is not None:
+        mol[body] = 1
+        arm = x[body] - x[body].mean(axis=0)
+        v[body] += np.cross(np.asarray(omega), arm)
     box = np.array([[0.0, nx * dx], [0.0, ny * dx],
                     [-wall_layers * dx, (fluid_layers + wall_layers) * dx]])
-    return {"x": x, "v": v, "type": types, "box": box, "periodic": (True, True, False)}
+    return {"x": x, "v": v, "type": types, "box": box, "periodic": (True, True, False),
+            "mol": mol, "omega": omega}
 
 
 def mass():
@@ -58,11 +68,12 @@ def support():
     return 3.4 * PARAMS["dx"]
 
 
-def pair_style_command() -> str:
+def pair_style_command(rigid: bool = False) -> str:
     p = PARAMS
     g = " ".join(repr(x) for x in p["gravity"])
     return (f"pair_style sph/adami fluid {FLUID} {FLUID2} solid {SOLID} rho0 {p['rho0']} "
-            f"c {p['c']} mu {p['mu']} cutoff {support()!r} p0 {p['p0']} gravity {g}")
+            f"c {p['c']} mu {p['mu']} cutoff {support()!r} p0 {p['p0']} gravity {g}"
+            + (" rigid yes" if rigid else ""))
 
 
 def setup_lammps(lmp, config, newton="on"):
@@ -70,9 +81,10 @@ def setup_lammps(lmp, config, newton="on"):
     (xlo, xhi), (ylo, yhi), (zlo, zhi) = config["box"]
     pbc = " ".join("p" if p else "f" for p in config["periodic"])
     n = len(config["x"])
+    rigid = config.get("omega") is not None
     lmp.commands_string(f"""
 units si
-atom_style atomic
+atom_style {'bond' if rigid else 'atomic'}
 atom_modify map array
 boundary {pbc}
 newton {newton}
@@ -82,8 +94,12 @@ mass * {mass()!r}
 """)
     lmp.create_atoms(n, list(range(1, n + 1)), [int(t) for t in config["type"]],
                      config["x"].ravel().tolist(), config["v"].ravel().tolist())
+    if rigid:
+        ids = np.flatnonzero(config["mol"] == 1) + 1
+        lmp.command("group body id " + " ".join(map(str, ids)))
+        lmp.command("set group body mol 1")
     lmp.commands_string(f"""
-{pair_style_command()}
+{pair_style_command(rigid)}
 pair_coeff * *
 pair_coeff {FLUID2} {FLUID2} viscosity {PARAMS['mu2']}
 comm_modify vel yes
@@ -135,6 +151,13 @@ def reference_fields(config):
     p_star = (Wsf @ press + rx @ np.asarray(p["gravity"])) / safe
     P = np.where(solid & has, p_star, np.where(solid, p["p0"], press))
     V = np.where((solid & has)[:, None], 2.0 * v - v_tilde, v)
+    rigid = config.get("omega") is not None
+    in_body = config.get("mol", np.zeros(len(x), dtype=int)) > 0
+    if rigid:
+        # extrapolate relative to the rigid motion: + omega x (x~_f - x_s), exact omega
+        x_tilde_offset = -(np.einsum("ij,ijk->ik", Wsf, d)) / safe[:, None]
+        extra = np.cross(np.asarray(config["omega"]), x_tilde_offset)
+        V = np.where((in_body & has)[:, None], V + extra, V)
 
     mu_type = {FLUID: p["mu"], FLUID2: p["mu2"], SOLID: 0.0}
     mu = np.array([mu_type[t] for t in types])
@@ -143,7 +166,7 @@ def reference_fields(config):
                      np.where(both_fluid, mu[:, None] + mu[None, :], 1.0),
                      np.maximum(mu[:, None], mu[None, :]))
     pair = inside & (r > 0) & ~(solid[:, None] & solid[None, :])
-    safe_r = np.where(pair, r, 1.0)
+    safe_r = np.where(inside & (r > 0), r, 1.0)
     dW = np.where(pair, dw(safe_r, R), 0.0)
     inv_n2 = 1.0 / n**2
     fp = -(P * inv_n2)[:, None] - (P * inv_n2)[None, :]
@@ -151,6 +174,12 @@ def reference_fields(config):
     e = d / safe_r[..., None]
     F = np.einsum("ij,ijk->ik", fp * dW, e) + np.einsum(
         "ij,ijk->ik", fv * dW / safe_r, V[:, None, :] - V[None, :, :])
+    if rigid:
+        # viscous couples between atoms of the body, with their own velocities
+        same = inside & (r > 0) & in_body[:, None] & in_body[None, :]
+        dW_b = np.where(same, dw(safe_r, R), 0.0)
+        fv_b = (inv_n2[:, None] + inv_n2[None, :]) * p["mu"]
+        F += np.einsum("ij,ijk->ik", fv_b * dW_b / safe_r, v[:, None, :] - v[None, :, :])
     return {"f": F, "n": n, "p": P}
 
 

@@ -170,3 +170,31 @@ def test_bad_setups_name_the_style(new_lammps, setup, message):
     with pytest.raises(Exception) as info:
         lmp.commands_string(setup)
     assert "sph/adami" in str(info.value) and message in str(info.value)
+
+
+@pytest.fixture(scope="module")
+def rigid_config():
+    """The channel with its solid cluster (32 atoms) as a rigid body turning at omega."""
+    return sph_cases.channel_config(body_radius=2.0, omega=(30.0, -20.0, 50.0))
+
+
+@pytest.mark.parametrize("newton", ["on", "off"])
+def test_rigid_bodies_match_the_formulas(new_lammps, rigid_config, newton):
+    """rigid yes: viscous couples inside the body and Adami's extrapolation relative to the
+    rigid motion; the style fits omega from the body's velocities, the reference knows it."""
+    fields = _compute(new_lammps, rigid_config, newton)
+    reference = sph_cases.reference_fields(rigid_config)
+    assert _rel(fields["p"], reference["p"]) < 1e-12
+    assert _rel(fields["f"], reference["f"]) < 1e-10
+    # the two rigid-body terms change the forces: without them the comparison would fail
+    plain = sph_cases.reference_fields({**rigid_config, "omega": None})
+    assert _rel(plain["f"], reference["f"]) > 1e-3
+
+
+def test_rigid_needs_molecule_ids(new_lammps):
+    lmp = new_lammps()
+    _box(lmp)
+    lmp.command("create_atoms 1 single 0.005 0.005 0.005")
+    with pytest.raises(Exception, match="rigid yes needs molecule IDs"):
+        lmp.commands_string("pair_style sph/adami fluid 1 solid 2 rho0 1000 c 0.1 mu 0.1 "
+                            "cutoff 0.0034 rigid yes\npair_coeff * *\nrun 0")

@@ -20,9 +20,26 @@ def _body(text: str) -> str:
     return text.split("\n", 1)[1]
 
 
-@pytest.mark.parametrize("name", ["couette-startup", "poiseuille-startup"])
+def _two_bodies():
+    data = modified("run.end_time", 0.01)
+    data["domain"].update(lx=0.008, ly=0.008)
+    data["bodies"] = [
+        {"shape": "sphere", "radius": 0.0012, "center": [0.0003, 0.004, 0.005]},
+        {"shape": "spheroid", "a": 0.0015, "b": 0.001, "center": [0.0045, 0.004, 0.005],
+         "theta": 1.0, "phi": 0.3, "density": 2000.0},
+    ]
+    data["contact"] = {"walls": True}
+    return scene_from_dict(data, source="two-bodies")
+
+
+SCENES = {"couette-startup": lambda: EXAMPLES / "couette-startup.toml",
+          "poiseuille-startup": lambda: EXAMPLES / "poiseuille-startup.toml",
+          "two-bodies": _two_bodies}
+
+
+@pytest.mark.parametrize("name", sorted(SCENES))
 def test_golden_input(name):
-    text = _body(render_input(prepare(EXAMPLES / f"{name}.toml")))
+    text = _body(render_input(prepare(SCENES[name]())))
     golden = GOLDEN / f"{name}.lmp"
     if os.environ.get("UPDATE_GOLDEN") == "1":
         golden.write_text(text)

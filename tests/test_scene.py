@@ -91,7 +91,7 @@ BAD = [
     ("walls.top", [0.01, 0.0, 0.0], "give either speed or top/bottom"),
     ("body_force.acceleration", [1.0, 0.0], "must be a list of three numbers"),
     ("fluids.density", 1.0, "unknown table [fluids]"),
-    ("bodies.shape", "sphere", "[bodies] is not supported yet"),
+    ("bodies.shape", "sphere", "bodies must be an array of tables: write [[bodies]]"),
 ]
 
 

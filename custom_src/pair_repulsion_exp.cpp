@@ -1,0 +1,246 @@
+/* ----------------------------------------------------------------------
+   lammps-susp: pair style repulsion/exp
+
+   Model: Kijanski, Krach & Steeb 2020, eq. 9, between particles of different bodies.
+   With s = r - d0 and s clamped at s_min = 0.01/tau:
+     F(s) = F0 tau exp(-tau s) / (1 - exp(-tau s)),
+     E(s) = -F0 ln(1 - exp(-tau s)) - E_raw(rc - d0)            for s >= s_min,
+     E(s) = E(s_min) + F(s_min) (s_min - s)                     for s <  s_min,
+   zero for r >= rc; no force when the two molecule IDs are equal (same body, or two
+   atoms of molecule 0 such as walls). Only type pairs given a pair_coeff interact.
+------------------------------------------------------------------------- */
+
+#include "pair_repulsion_exp.h"
+#include "susp_utils.h"
+
+#include "atom.h"
+#include "error.h"
+#include "force.h"
+#include "memory.h"
+#include "neigh_list.h"
+#include "neighbor.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+
+/* ---------------------------------------------------------------------- */
+
+PairRepulsionExp::PairRepulsionExp(LAMMPS *lmp) :
+    Pair(lmp), f0(nullptr), tau(nullptr), d0(nullptr), cut(nullptr), offset(nullptr)
+{
+  single_enable = 1;
+  restartinfo = 0;
+  writedata = 0;
+}
+
+PairRepulsionExp::~PairRepulsionExp()
+{
+  if (allocated) {
+    memory->destroy(setflag);
+    memory->destroy(cutsq);
+    memory->destroy(f0);
+    memory->destroy(tau);
+    memory->destroy(d0);
+    memory->destroy(cut);
+    memory->destroy(offset);
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairRepulsionExp::force_energy(int itype, int jtype, double r, double &fmag,
+                                    double &energy) const
+{
+  const double t = tau[itype][jtype];
+  const double smin = SMIN_FACTOR / t;
+  const double s = r - d0[itype][jtype];
+  const double sc = s > smin ? s : smin;
+  const double e = exp(-t * sc);
+  fmag = f0[itype][jtype] * t * e / (1.0 - e);
+  energy = -f0[itype][jtype] * log1p(-e) - offset[itype][jtype];
+  if (s < smin) energy += fmag * (smin - s);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairRepulsionExp::compute(int eflag, int vflag)
+{
+  ev_init(eflag, vflag);
+
+  double **x = atom->x;
+  double **f = atom->f;
+  int *type = atom->type;
+  tagint *molecule = atom->molecule;
+  const int nlocal = atom->nlocal;
+  const int newton_pair = force->newton_pair;
+
+  const int inum = list->inum;
+  const int *ilist = list->ilist;
+  const int *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const double xtmp = x[i][0], ytmp = x[i][1], ztmp = x[i][2];
+    const int itype = type[i];
+    const tagint imol = molecule[i];
+    const int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      if (molecule[j] == imol) continue;
+      const int jtype = type[j];
+      const double delx = xtmp - x[j][0];
+      const double dely = ytmp - x[j][1];
+      const double delz = ztmp - x[j][2];
+      const double rsq = delx * delx + dely * dely + delz * delz;
+      if (rsq >= cutsq[itype][jtype]) continue;
+
+      const double r = sqrt(rsq);
+      double fmag, evdwl;
+      force_energy(itype, jtype, r, fmag, evdwl);
+      const double fpair = fmag / r;
+
+      f[i][0] += delx * fpair;
+      f[i][1] += dely * fpair;
+      f[i][2] += delz * fpair;
+      if (newton_pair || j < nlocal) {
+        f[j][0] -= delx * fpair;
+        f[j][1] -= dely * fpair;
+        f[j][2] -= delz * fpair;
+      }
+      if (evflag) ev_tally(i, j, nlocal, newton_pair, evdwl, 0.0, fpair, delx, dely, delz);
+    }
+  }
+
+  if (vflag_fdotr) virial_fdotr_compute();
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairRepulsionExp::settings(int narg, char **arg)
+{
+  if (narg != 0)
+    error->all(FLERR, "Pair style repulsion/exp takes no arguments, got '{}'", arg[0]);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairRepulsionExp::allocate()
+{
+  allocated = 1;
+  const int n = atom->ntypes + 1;
+  memory->create(setflag, n, n, "repulsion/exp:setflag");
+  memory->create(cutsq, n, n, "repulsion/exp:cutsq");
+  memory->create(f0, n, n, "repulsion/exp:f0");
+  memory->create(tau, n, n, "repulsion/exp:tau");
+  memory->create(d0, n, n, "repulsion/exp:d0");
+  memory->create(cut, n, n, "repulsion/exp:cut");
+  memory->create(offset, n, n, "repulsion/exp:offset");
+  for (int i = 0; i < n; i++)
+    for (int j = 0; j < n; j++) {
+      setflag[i][j] = 0;
+      f0[i][j] = tau[i][j] = d0[i][j] = cut[i][j] = offset[i][j] = 0.0;
+    }
+}
+
+double PairRepulsionExp::parse_number(const char *name, const char *value)
+{
+  return SuspUtils::parse_number(error, "repulsion/exp", name, value, true);
+}
+
+/* ----------------------------------------------------------------------
+   pair_coeff I J F0 tau d0 rc
+------------------------------------------------------------------------- */
+
+void PairRepulsionExp::coeff(int narg, char **arg)
+{
+  if (narg != 6)
+    error->all(FLERR, "Pair style repulsion/exp: pair_coeff needs I J F0 tau d0 rc, got {} "
+               "arguments", narg);
+  if (!allocated) allocate();
+
+  int ilo, ihi, jlo, jhi;
+  utils::bounds(FLERR, arg[0], 1, atom->ntypes, ilo, ihi, error);
+  utils::bounds(FLERR, arg[1], 1, atom->ntypes, jlo, jhi, error);
+
+  const double f0_one = parse_number("F0", arg[2]);
+  const double tau_one = parse_number("tau", arg[3]);
+  const double d0_one = parse_number("d0", arg[4]);
+  const double cut_one = parse_number("rc", arg[5]);
+  if (cut_one <= d0_one + SMIN_FACTOR / tau_one)
+    error->all(FLERR, "Pair style repulsion/exp: rc = {} must exceed d0 + s_min = {}", cut_one,
+               d0_one + SMIN_FACTOR / tau_one);
+
+  int count = 0;
+  for (int i = ilo; i <= ihi; i++)
+    for (int j = (jlo > i ? jlo : i); j <= jhi; j++) {
+      f0[i][j] = f0_one;
+      tau[i][j] = tau_one;
+      d0[i][j] = d0_one;
+      cut[i][j] = cut_one;
+      setflag[i][j] = 1;
+      count++;
+    }
+  if (count == 0) error->all(FLERR, "Pair style repulsion/exp: pair_coeff sets no type pair");
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairRepulsionExp::init_style()
+{
+  if (!atom->molecule_flag)
+    error->all(FLERR, "Pair style repulsion/exp needs molecule IDs (e.g. atom_style bond)");
+  neighbor->add_request(this);
+}
+
+/* ----------------------------------------------------------------------
+   unset type pairs do not interact: cutoff 0
+------------------------------------------------------------------------- */
+
+double PairRepulsionExp::init_one(int i, int j)
+{
+  if (setflag[i][j] == 0) {
+    f0[i][j] = tau[i][j] = d0[i][j] = cut[i][j] = offset[i][j] = 0.0;
+    tau[i][j] = 1.0;
+  } else {
+    const double e = exp(-tau[i][j] * (cut[i][j] - d0[i][j]));
+    offset[i][j] = -f0[i][j] * log1p(-e);
+  }
+  f0[j][i] = f0[i][j];
+  tau[j][i] = tau[i][j];
+  d0[j][i] = d0[i][j];
+  cut[j][i] = cut[i][j];
+  offset[j][i] = offset[i][j];
+  return cut[i][j];
+}
+
+/* ---------------------------------------------------------------------- */
+
+double PairRepulsionExp::single(int i, int j, int itype, int jtype, double rsq,
+                                double /*factor_coul*/, double /*factor_lj*/, double &fforce)
+{
+  fforce = 0.0;
+  tagint *molecule = atom->molecule;
+  if (molecule[i] == molecule[j] || rsq >= cutsq[itype][jtype]) return 0.0;
+  const double r = sqrt(rsq);
+  double fmag, energy;
+  force_energy(itype, jtype, r, fmag, energy);
+  fforce = fmag / r;
+  return energy;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void *PairRepulsionExp::extract(const char *name, int &dim)
+{
+  dim = 2;
+  if (strcmp(name, "f0") == 0) return (void *) f0;
+  if (strcmp(name, "tau") == 0) return (void *) tau;
+  if (strcmp(name, "d0") == 0) return (void *) d0;
+  return nullptr;
+}
