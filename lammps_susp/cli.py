@@ -107,6 +107,9 @@ def _cmd_run(args) -> int:
     print(f"{s['scene']}: {s['n_steps']} steps of {s['dt']:.4g} s, {s['n_particles']['total']} "
           f"particles, {s['n_ranks']} rank(s), {s['wall_time_s']:.1f} s, "
           f"{s['atom_steps_per_s'] / 1e6:.3f} M atom-steps/s -> {out}")
+    for b in s.get("bodies", []):
+        print(f"  body {b['index']} ({b['shape']}): {b['n_particles']} particles, "
+              f"mass {b['mass']:.4g} kg")
     return 0
 
 
