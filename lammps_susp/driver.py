@@ -148,6 +148,13 @@ def _summarize(out: Path, job: dict, lmp, status: str, done: int, natoms: int,
         raw = out / outputs.PROFILE_RAW
         if raw.exists():
             summary["n_outputs"] = outputs.write_profile_csv(raw, out / outputs.PROFILE, dt)
+        raw = out / outputs.RHEOLOGY_RAW
+        if raw.exists():
+            box, walls = job["box"], job["wall_velocity"]
+            area = (box[0][1] - box[0][0]) * (box[1][1] - box[1][0])
+            shear = (walls["top"][0] - walls["bottom"][0]) / job["height"]
+            outputs.write_rheology_csv(raw, out / outputs.RHEOLOGY, dt, area, shear,
+                                       job["viscosity"])
         raw = out / outputs.BODIES_RAW
         if raw.exists() and job.get("bodies"):
             orientations = {b["index"]: b["orientation"] for b in job["bodies"]}

@@ -8,6 +8,9 @@ Contract (documented in the README):
 ``profile.lammps``         LAMMPS's raw slab averages (fix ave/chunk)
 ``profile.csv``            time, z, vx: mean fluid x-velocity in slabs of one lattice spacing,
                            z from the bottom wall's fluid-side surface
+``rheology.lammps``        LAMMPS's raw x-force on each wall, averaged over each interval
+``rheology.csv``           time, shear_stress_top, shear_stress_bottom, effective_viscosity,
+                           relative_viscosity
 ``bodies.lammps``          LAMMPS's raw per-body state (compute rigid/local, dump local)
 ``bodies.csv``             time, body, x, y, z, vx, vy, vz, wx, wy, wz, qw, qx, qy, qz,
                            fx, fy, fz, ax, ay, az, theta, phi: one row per body and output
@@ -30,14 +33,16 @@ LOG = "log.lammps"
 DUMP = "particles.lammpstrj"
 PROFILE_RAW = "profile.lammps"
 PROFILE = "profile.csv"
+RHEOLOGY_RAW = "rheology.lammps"
+RHEOLOGY = "rheology.csv"
 BODIES_RAW = "bodies.lammps"
 BODIES = "bodies.csv"
 SUMMARY = "summary.json"
 JOB = "job.json"
 SCENE_COPY = "scene.toml"
 
-RESULT_FILES = (INPUT, LOG, DUMP, PROFILE_RAW, PROFILE, BODIES_RAW, BODIES, SUMMARY, JOB,
-                SCENE_COPY)
+RESULT_FILES = (INPUT, LOG, DUMP, PROFILE_RAW, PROFILE, RHEOLOGY_RAW, RHEOLOGY, BODIES_RAW,
+                BODIES, SUMMARY, JOB, SCENE_COPY)
 BODY_COLUMNS = ["time", "body", "x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz",
                 "qw", "qx", "qy", "qz", "fx", "fy", "fz", "ax", "ay", "az", "theta", "phi"]
 
@@ -107,6 +112,38 @@ def write_profile_csv(raw: Path, out: Path, dt: float) -> int:
             for row in rows:
                 writer.writerow([repr(time), repr(row[1]), repr(row[3])])
     return len(blocks)
+
+
+def write_rheology_csv(raw: Path, out: Path, dt: float, area: float, shear_rate: float,
+                       viscosity: float) -> int:
+    """rheology.lammps -> rheology.csv; returns the number of rows.
+
+    The fluid drags the top wall against its motion, so the shear stress the fluid carries is
+    -F_x/A on the top wall and +F_x/A on the bottom one (A = lx ly, walls moving along x);
+    the effective viscosity is their mean over the shear rate (U_top - U_bottom)/H, empty
+    when the walls do not move relative to each other. Each row is the average over the
+    output interval that ends at ``time``.
+    """
+    rows = []
+    with open(raw) as handle:
+        for line in handle:
+            if line.startswith("#") or not line.strip():
+                continue
+            step, top, bottom = line.split()[:3]
+            rows.append((int(step), float(top), float(bottom)))
+    with open(out, "w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(["time", "shear_stress_top", "shear_stress_bottom",
+                         "effective_viscosity", "relative_viscosity"])
+        for step, top, bottom in rows:
+            tau_top, tau_bottom = -top / area, bottom / area
+            if shear_rate != 0.0:
+                mu_eff = 0.5 * (tau_top + tau_bottom) / shear_rate
+                extra = [repr(mu_eff), repr(mu_eff / viscosity)]
+            else:
+                extra = ["", ""]
+            writer.writerow([repr(step * dt), repr(tau_top), repr(tau_bottom)] + extra)
+    return len(rows)
 
 
 def read_dump_local(path: Path) -> list[tuple[int, list[str], np.ndarray]]:

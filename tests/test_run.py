@@ -23,7 +23,7 @@ def serial(tmp_path_factory):
 
 def test_output_files_exist(serial):
     for name in ("input.lmp", "log.lammps", "particles.lammpstrj", "profile.csv",
-                 "summary.json"):
+                 "rheology.csv", "summary.json"):
         assert (serial.out / name).stat().st_size > 0, name
 
 

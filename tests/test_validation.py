@@ -9,6 +9,7 @@ centre line 0.65 % of u_max (model.md's independent implementation: 0.38 %, 0.08
 """
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from conftest import EXAMPLES
@@ -70,3 +71,18 @@ def test_poiseuille_startup_centreline(poiseuille):
         exact = theory.poiseuille_startup(z[centre], t, H, NU, g_x).mean()
         error = abs(measured - exact) / u_max
         assert error <= 0.02, f"t = {t}: centre-line error {error:.2%} of u_max"
+
+
+def test_single_phase_relative_viscosity_is_one(couette):
+    """The x-force on each wall gives the wall shear stress; at steady state (t >= 0.8 s)
+    effective viscosity / mu within 1 % of 1 (seen: 0.9968, the discrete viscous operator's
+    0.3 % deficit that model.md reports), the same on both walls."""
+    df = pd.read_csv(couette.out / "rheology.csv")
+    assert list(df.columns) == ["time", "shear_stress_top", "shear_stress_bottom",
+                                "effective_viscosity", "relative_viscosity"]
+    steady = df[df.time >= 0.8 - 1e-9]
+    assert len(steady) >= 4
+    assert np.all(np.abs(steady.relative_viscosity - 1.0) <= 0.01)
+    np.testing.assert_allclose(steady.shear_stress_top, steady.shear_stress_bottom, rtol=1e-3)
+    # the stress itself: mu gamma_dot = 0.1 Pa s * 2 1/s
+    np.testing.assert_allclose(steady.shear_stress_top, 0.2, rtol=0.01)
