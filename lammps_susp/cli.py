@@ -26,6 +26,10 @@ EPILOG = {
     "info": """examples:
   lammps-susp info
 """,
+    "check": """examples:
+  lammps-susp check examples/jeffery-c.toml           time step, Mach, Re, resolution, run time
+  lammps-susp check scene.toml --np 4 --json
+""",
     "analyze": """examples:
   lammps-susp analyze out/jeffery-c            Jeffery orbit of body 1 -> jeffery.json, PNGs
   lammps-susp analyze out/jeffery-c --body 2
@@ -72,6 +76,17 @@ def build_parser() -> argparse.ArgumentParser:
                                    "lmp and writes its outputs into the current folder.")
     p.add_argument("scene", nargs="?", help="scene file (default: built-in Couette scene)")
 
+    p = sub.add_parser("check", help="check a scene's stability and resolution before a run",
+                       epilog=EPILOG["check"],
+                       formatter_class=argparse.RawDescriptionHelpFormatter,
+                       description="Report the time step and the limit that sets it, the Mach "
+                                   "and Reynolds numbers, the resolution of each body, the "
+                                   "expected density variation, the steps and the run time; "
+                                   "exit status 2 when the settings cannot be stable.")
+    p.add_argument("scene", nargs="?", help="scene file (default: built-in Couette scene)")
+    p.add_argument("--np", type=_positive_int, default=1, help="MPI ranks for the run time")
+    p.add_argument("--json", action="store_true", help="print the values as JSON")
+
     p = sub.add_parser("analyze", help="compare a body's rotation with Jeffery's orbit",
                        epilog=EPILOG["analyze"],
                        formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -95,11 +110,32 @@ def _default_output(name: str) -> Path:
     raise OutputExistsError(f"no free output folder {base}/{name}-NNN: pass -o")
 
 
+def _cmd_check(args) -> int:
+    import json
+
+    from .check import assess
+    from .plan import prepare
+
+    plan = prepare(args.scene or BUILTIN_SCENE)
+    report = assess(plan, args.np)
+    if args.json:
+        print(json.dumps({**report.values, "warnings": report.warnings,
+                          "refusals": report.refusals}, indent=2))
+    else:
+        print(report.format())
+    return 2 if report.refusals else 0
+
+
 def _cmd_run(args) -> int:
+    from .check import assess, require_stable
     from .plan import prepare
     from .runner import run
 
     plan = prepare(args.scene or BUILTIN_SCENE)
+    report = assess(plan, args.np)
+    require_stable(plan, report)
+    for warning in report.warnings:
+        print(f"lammps-susp: warning: {warning}", file=sys.stderr)
     out = Path(args.output) if args.output else _default_output(plan.scene.name)
     result = run(plan.scene, out, np=args.np, overwrite=args.overwrite,
                  progress=not args.no_progress)
@@ -169,7 +205,7 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 2
     handler = {"run": _cmd_run, "render": _cmd_render, "info": _cmd_info,
-               "analyze": _cmd_analyze}[args.command]
+               "analyze": _cmd_analyze, "check": _cmd_check}[args.command]
     try:
         return handler(args)
     except (SceneError, OutputExistsError) as err:

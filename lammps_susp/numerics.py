@@ -12,7 +12,9 @@ Defaults, each with its reason (model.md; Morris et al. 1997; the authors' HOOMD
   nothing measurable (model.md);
 * time step ``dt = 0.8 min(0.25 h/c, h^2 rho0/(8 mu), sqrt(h/(16 |g|)))`` (eq. 26, h = R/2)
   with a safety factor 0.8: the full viscous limit is unstable when the viscous term sees an
-  extrapolated velocity (model.md), 0.8 of it is stable and converged;
+  extrapolated velocity (model.md), 0.8 of it is stable and converged; with contact between
+  bodies also ``0.2 sqrt(M/k)`` (the contact's stiffness k at a gap of 1/tau, the lightest
+  body's mass M);
 * outputs every ``output_interval`` (``end_time/20`` by default): dt is rounded down so that
   an interval is a whole number of steps, and the run ends at the first step at or after
   ``end_time``.
@@ -127,13 +129,27 @@ def time_step_limits(geometry: Geometry, c: float, rho0: float, mu: float,
     return limits
 
 
+def contact_time_step(contact: "ContactParameters", body_masses) -> float:
+    """0.2 sqrt(M/k): k = F0 tau^2 e/(1-e)^2 the contact stiffness at a gap of 1/tau
+    (e = exp(-1)), M the lightest body's mass; velocity Verlet is stable for omega dt < 2."""
+    e = math.exp(-1.0)
+    stiffness = contact.f0 * contact.tau**2 * e / (1.0 - e) ** 2
+    return 0.2 * math.sqrt(min(body_masses) / stiffness)
+
+
 def choose_numerics(scene: Scene, geometry: Geometry) -> Numerics:
     fluid, run = scene.fluid, scene.run
     c, c_reason = sound_speed(scene)
     p0 = (fluid.background_pressure if fluid.background_pressure is not None
           else BACKGROUND_PRESSURE_FACTOR * fluid.density * c * c)
+    n0 = geometry.lattice_number_density
+    body_mass = tuple((b.body.density or fluid.density) / n0 for b in geometry.bodies)
+    contact = contact_parameters(scene, geometry) if len(geometry.bodies) >= 2 else None
     limits = time_step_limits(geometry, c, fluid.density, fluid.viscosity,
                               math.hypot(*scene.body_force))
+    if contact is not None:
+        masses = [m * b.n_particles for m, b in zip(body_mass, geometry.bodies)]
+        limits["contact (0.2 sqrt(M/k))"] = contact_time_step(contact, masses)
     limited_by = min(limits, key=limits.get)
     dt_max = limits[limited_by]
     if run.dt is not None:
@@ -149,7 +165,6 @@ def choose_numerics(scene: Scene, geometry: Geometry) -> Numerics:
     output_every = max(1, math.ceil(interval / dt_wanted * (1.0 - 1e-12)))
     dt = interval / output_every
     n_steps = max(1, math.ceil(run.end_time / dt * (1.0 - 1e-12)))
-    n0 = geometry.lattice_number_density
     skin = SKIN_FACTOR * geometry.spacing
     comm_cutoff = None
     if geometry.bodies:
@@ -157,8 +172,6 @@ def choose_numerics(scene: Scene, geometry: Geometry) -> Numerics:
         # owner atom (the one nearest the body's centre): extent + a lattice spacing margin
         largest = max(b.extent for b in geometry.bodies) + 2.0 * geometry.spacing + skin
         comm_cutoff = max(largest, geometry.support + skin)
-    body_mass = tuple((b.body.density or fluid.density) / n0 for b in geometry.bodies)
-    contact = contact_parameters(scene, geometry) if len(geometry.bodies) >= 2 else None
     return Numerics(
         mass=fluid.density / n0,
         rest_density=fluid.density,

@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from . import _env, driver, outputs
+from .check import assess, require_stable
 from .errors import LammpsRunError, SceneError, SetupError
 from .plan import Plan, prepare
 from .render import render_input
@@ -88,19 +89,22 @@ def run(scene: Scene | str | Path, out: str | Path, *, np: int = 1, overwrite: b
         progress: bool = True) -> RunResult:
     """Simulate a scene into the folder ``out`` with ``np`` MPI ranks.
 
-    Raises SceneError for a bad scene, OutputExistsError when ``out`` holds an earlier run
-    (unless ``overwrite``), LammpsRunError when LAMMPS fails (summary.json says why).
+    Raises SceneError for a bad scene or one that cannot be stable (lammps_susp.check),
+    OutputExistsError when ``out`` holds an earlier run (unless ``overwrite``), LammpsRunError
+    when LAMMPS fails (summary.json says why). The check's warnings go into summary.json.
     """
     if not isinstance(np, int) or isinstance(np, bool) or np < 1:
         raise SceneError(f"number of MPI ranks must be a whole number >= 1, got {np!r}")
     plan = prepare(scene)
+    report = assess(plan, np)
+    require_stable(plan, report)
     out = Path(out)
     outputs.prepare_folder(out, overwrite)
     (out / outputs.INPUT).write_text(render_input(plan))
     source = Path(plan.scene.source)
     if source.is_file():
         shutil.copyfile(source, out / outputs.SCENE_COPY)
-    outputs.write_json(out / outputs.JOB, job_description(plan))
+    outputs.write_json(out / outputs.JOB, {**job_description(plan), "warnings": report.warnings})
 
     progress = progress and sys.stderr.isatty()
     if np == 1:

@@ -1,0 +1,131 @@
+"""Stability and resolution check of a plan, before a run (``lammps-susp check``).
+
+Reports the time step and the limit that sets it, the Mach number, the channel and particle
+Reynolds numbers, the particles across each body's thinnest axis, the expected density
+variation, and the steps and run time. Settings that cannot be stable are refused (a
+``SceneError`` when asked to), doubtful ones warned about. The thresholds, with reasons:
+
+* Mach >= 1: refused, the weakly compressible model cannot represent it;
+* Mach > 0.3: warned, density then varies by ~10 % or more (Ma^2), far from incompressible;
+* expected density variation > 3 %: warned (the sound speed is chosen for 1 %);
+* body thinner than 3 particles along its thinnest axis: warned, its hydrodynamic shape is
+  poorly resolved (2 are refused by the scene); periods of spheroids with 6 particles across
+  are ~6 % off (README, Bodies: accuracy);
+* background pressure below the hydrostatic head rho |g_z| H: warned, pressure may turn
+  negative near the top wall (tensile instability);
+* channel Reynolds number > 1000: warned, beyond what the paper shows to work;
+* estimated run time above a day: warned.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from .errors import SceneError
+from .plan import Plan
+
+#: rate used to estimate run times: measured on a 2-core AMD EPYC (README, Speed)
+ATOM_STEPS_PER_S_PER_RANK = 0.4e6
+
+
+@dataclass
+class Report:
+    rows: list[tuple[str, str]] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
+    refusals: list[str] = field(default_factory=list)
+    values: dict = field(default_factory=dict)
+
+    def add(self, name: str, text: str, key: str | None = None, value=None) -> None:
+        self.rows.append((name, text))
+        if key is not None:
+            self.values[key] = value
+
+    def format(self) -> str:
+        width = max(len(name) for name, _ in self.rows)
+        lines = [f"{name:<{width}}  {text}" for name, text in self.rows]
+        lines += [f"warning: {w}" for w in self.warnings]
+        lines += [f"refused: {r}" for r in self.refusals]
+        return "\n".join(lines)
+
+
+def assess(plan: Plan, n_ranks: int = 1) -> Report:
+    scene, geo, num = plan.scene, plan.geometry, plan.numerics
+    rep = Report()
+    dx = geo.spacing
+    nu = num.viscosity / num.rest_density
+    counts = geo.counts
+    rep.add("particles", f"{geo.n_particles} ({', '.join(f'{k} {v}' for k, v in counts.items())})",
+            "n_particles", geo.n_particles)
+    rep.add("lattice", f"dx = {dx:.4g} m, {scene.domain.resolution} across H, box "
+            f"{geo.nx} x {geo.ny} x {geo.n_layers_fluid} sites, kernel support {geo.support:.4g} m")
+    limits = ", ".join(f"{k} {v:.4g} s" for k, v in num.dt_limits.items())
+    rep.add("time step", f"{num.dt:.4g} s, limited by the {num.dt_limited_by} term "
+            f"({limits})", "dt", num.dt)
+    rep.values["dt_limited_by"] = num.dt_limited_by
+    rep.add("steps", f"{num.n_steps} to t = {num.end_time:.4g} s, output every "
+            f"{num.output_every} steps ({num.output_interval:.4g} s)", "n_steps", num.n_steps)
+    rep.add("sound speed", f"{num.sound_speed:.4g} m/s ({num.sound_speed_reason}), background "
+            f"pressure {num.background_pressure:.4g} Pa")
+    mach = num.mach
+    rep.add("Mach number", f"{mach:.3g} (U = {num.reference_velocity:.4g} m/s)", "mach", mach)
+
+    g = scene.body_force
+    delta = max(num.reference_velocity**2, math.hypot(*g) * geo.height,
+                nu * num.reference_velocity / geo.height) / num.sound_speed**2
+    rep.add("density variation", f"about {100 * delta:.3g} % (max(U^2, |g| H, nu U/H)/c^2)",
+            "density_variation", delta)
+
+    reynolds = num.reference_velocity * geo.height / nu
+    rep.add("Reynolds number", f"{reynolds:.4g} (U H/nu)", "reynolds", reynolds)
+    shear = abs(scene.walls.top[0] - scene.walls.bottom[0]) / geo.height
+    bodies = []
+    for bg in geo.bodies:
+        b = bg.body
+        across = 2.0 * min(b.half_axes) / dx
+        re_p = shear * max(b.half_axes) ** 2 / nu
+        bodies.append({"index": b.index, "particles": bg.n_particles, "across": across,
+                       "reynolds_particle": re_p})
+        rep.add(f"body {b.index}", f"{b.shape}, {bg.n_particles} particles, {across:.3g} across "
+                f"its thinnest axis, Re_p = gamma_dot a^2/nu = {re_p:.3g}")
+        if across < 3.0 * (1.0 - 1e-9):
+            rep.warnings.append(f"{b.label} is {across:.3g} particles across its thinnest axis: "
+                                "its hydrodynamic shape is poorly resolved (use 3 or more)")
+    rep.values["bodies"] = bodies
+
+    rate = ATOM_STEPS_PER_S_PER_RANK * n_ranks
+    seconds = geo.n_particles * num.n_steps / rate
+    rep.add("run time", f"about {_duration(seconds)} on {n_ranks} rank(s) at "
+            f"{rate / 1e6:.2g} M atom-steps/s", "run_time_s", seconds)
+
+    if mach >= 1.0:
+        rep.refusals.append(f"Mach number {mach:.3g} >= 1: the weakly compressible model cannot "
+                            "represent supersonic flow; raise [fluid] sound_speed")
+    elif mach > 0.3:
+        rep.warnings.append(f"Mach number {mach:.3g} > 0.3: density varies by ~{100 * mach**2:.0f} %"
+                            "; raise [fluid] sound_speed")
+    if delta > 0.03:
+        rep.warnings.append(f"expected density variation {100 * delta:.3g} % > 3 %")
+    head = num.rest_density * abs(g[2]) * geo.height
+    if head > num.background_pressure:
+        rep.warnings.append(f"background pressure {num.background_pressure:.4g} Pa is below the "
+                            f"hydrostatic head rho |g_z| H = {head:.4g} Pa: pressure may turn "
+                            "negative near the top wall")
+    if reynolds > 1000.0:
+        rep.warnings.append(f"Reynolds number {reynolds:.4g} > 1000, beyond what the paper shows")
+    if seconds > 86400.0:
+        rep.warnings.append(f"the run takes about {_duration(seconds)}")
+    return rep
+
+
+def require_stable(plan: Plan, report: Report) -> None:
+    if report.refusals:
+        raise SceneError(f"{plan.scene.source}: refused: {report.refusals[0]}")
+
+
+def _duration(seconds: float) -> str:
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    if seconds < 7200:
+        return f"{seconds / 60:.0f} min"
+    return f"{seconds / 3600:.1f} h"

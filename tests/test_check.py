@@ -1,0 +1,71 @@
+"""Checks before a run: the report, warnings for doubtful settings, refusal of unstable ones."""
+
+import copy
+import json
+
+import pytest
+
+from conftest import run_cli
+from lammps_susp import SceneError, run, scene_from_dict
+from lammps_susp.check import assess
+from lammps_susp.plan import prepare
+from test_scene import BASE, modified
+
+
+def test_report_of_the_builtin_scene():
+    proc = run_cli("check", "--json")
+    assert proc.returncode == 0, proc.stderr
+    values = json.loads(proc.stdout)
+    assert values["mach"] == pytest.approx(0.1)
+    assert values["density_variation"] == pytest.approx(0.01)
+    assert values["reynolds"] == pytest.approx(1.0)
+    assert values["dt_limited_by"].startswith("viscous")
+    assert values["refusals"] == [] and values["warnings"] == []
+    text = run_cli("check").stdout
+    for word in ("time step", "Mach number", "Reynolds number", "density variation", "run time"):
+        assert word in text
+
+
+def test_supersonic_settings_are_refused_before_the_run(tmp_path):
+    data = modified("fluid.sound_speed", 0.005)  # walls at 0.01 m/s: Mach 2
+    path = tmp_path / "fast.toml"
+    path.write_text(
+        "[scene]\nname='fast'\n[domain]\nlx=0.004\nly=0.004\nheight=0.01\nresolution=20\n"
+        "[fluid]\ndensity=1000.0\nviscosity=0.1\nsound_speed=0.005\n[walls]\nspeed=0.01\n"
+        "[run]\nend_time=0.01\n")
+    proc = run_cli("check", path)
+    assert proc.returncode == 2 and "refused: Mach number 2 >= 1" in proc.stdout
+    proc = run_cli("run", path, "-o", tmp_path / "out")
+    assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1
+    assert "Mach number 2 >= 1" in proc.stderr and not (tmp_path / "out").exists()
+    with pytest.raises(SceneError, match="supersonic"):
+        run(scene_from_dict(data), tmp_path / "api", progress=False)
+
+
+def test_doubtful_settings_are_warned_about():
+    data = modified("fluid.sound_speed", 0.025)  # Mach 0.4
+    warnings = assess(prepare(scene_from_dict(data))).warnings
+    assert any("Mach number 0.4 > 0.3" in w for w in warnings)
+    assert any("density variation 16 % > 3 %" in w for w in warnings)
+
+    data = copy.deepcopy(BASE)
+    data["walls"] = {}
+    data["body_force"] = {"acceleration": [0.0, 0.0, -9.81]}
+    data["fluid"].update(sound_speed=1.0, background_pressure=10.0)
+    data["run"]["dt"] = 1e-4
+    warnings = assess(prepare(scene_from_dict(data))).warnings
+    assert any("below the hydrostatic head" in w for w in warnings)
+
+
+def test_thin_bodies_are_warned_about_and_contact_limits_the_time_step():
+    data = copy.deepcopy(BASE)
+    data["domain"].update(lx=0.008, ly=0.008)
+    data["bodies"] = [
+        {"shape": "spheroid", "a": 0.0015, "b": 0.0006, "center": [0.002, 0.004, 0.005]},
+        {"shape": "sphere", "radius": 0.0015, "center": [0.006, 0.004, 0.005]},
+    ]
+    plan = prepare(scene_from_dict(data))
+    report = assess(plan)
+    assert any("body 1 (spheroid) is 2.4 particles across" in w for w in report.warnings)
+    assert not any("body 2" in w for w in report.warnings)
+    assert "contact (0.2 sqrt(M/k))" in plan.numerics.dt_limits
