@@ -18,8 +18,27 @@ from . import _env, outputs
 from .errors import LammpsRunError, SetupError
 
 RUN_MARKER = "# ---- run\n"
-#: progress updates per run (chunks of steps; identical on every rank)
+#: about this many progress updates per run (chunks of steps; identical on every rank)
 PROGRESS_UPDATES = 200
+
+
+def chunk_length(n_steps: int, output_every: int) -> int:
+    """Steps per chunk: a whole number of output intervals, about n_steps/PROGRESS_UPDATES,
+    so every chunk ends on an output step, where the monitors are checked."""
+    outputs_per_chunk = max(1, round(n_steps / PROGRESS_UPDATES / output_every))
+    return outputs_per_chunk * output_every
+
+
+def check_monitors(lmp, monitors: list[dict]) -> tuple[dict, float] | None:
+    """The first monitor whose value is not finite or above its limit, with the value.
+
+    Collective: every rank evaluates every variable (they reduce over all atoms)."""
+    failed = None
+    for m in monitors:
+        value = lmp.extract_variable(m["variable"])
+        if failed is None and not (value <= m["limit"]):
+            failed = (m, value)
+    return failed
 
 
 def split_run(text: str) -> str:
@@ -94,8 +113,8 @@ def execute(out: str | Path, progress: bool = True, finalize_mpi: bool = False) 
         if natoms != job["n_particles"]["total"]:
             raise LammpsRunError(f"LAMMPS created {natoms} particles, the geometry has "
                                  f"{job['n_particles']['total']}")
-        # the same chunks on every rank: a fixed number of progress updates per run
-        chunk = max(1, -(-n_steps // PROGRESS_UPDATES))
+        chunk = chunk_length(n_steps, job["output_every"])
+        monitors = job.get("monitors", [])
         start = time.perf_counter()
         while done < n_steps:
             n = min(chunk, n_steps - done)
@@ -103,6 +122,14 @@ def execute(out: str | Path, progress: bool = True, finalize_mpi: bool = False) 
             lmp.command(f"run {n} pre {'yes' if first else 'no'} post {'yes' if last else 'no'}")
             done += n
             bar.update(done)
+            failed = check_monitors(lmp, monitors)
+            if failed is not None:
+                m, value = failed
+                lmp.command(f"write_restart {out / outputs.RESTART}")
+                status = (f"stopped by the {m['name']} monitor at step {done} (t = "
+                          f"{done * dt:.6g} s): {m['what']} = {value:.6g}, limit {m['limit']:g}; "
+                          f"restart file {outputs.RESTART}")
+                break
         loop_seconds = time.perf_counter() - start
     except KeyboardInterrupt:
         status = f"interrupted at step {done} of {n_steps}"

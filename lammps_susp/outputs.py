@@ -16,6 +16,7 @@ Contract (documented in the README):
                            fx, fy, fz, ax, ay, az, theta, phi: one row per body and output
 ``summary.json``           the run: scene, particle counts, steps, dt, timing, status, ...
 ``job.json``               what the run layer needs to drive LAMMPS (written before the run)
+``restart.lammps``         LAMMPS restart file, written when a stability monitor stops a run
 """
 
 from __future__ import annotations
@@ -40,9 +41,10 @@ BODIES = "bodies.csv"
 SUMMARY = "summary.json"
 JOB = "job.json"
 SCENE_COPY = "scene.toml"
+RESTART = "restart.lammps"
 
 RESULT_FILES = (INPUT, LOG, DUMP, PROFILE_RAW, PROFILE, RHEOLOGY_RAW, RHEOLOGY, BODIES_RAW,
-                BODIES, SUMMARY, JOB, SCENE_COPY)
+                BODIES, SUMMARY, JOB, SCENE_COPY, RESTART)
 BODY_COLUMNS = ["time", "body", "x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz",
                 "qw", "qx", "qy", "qz", "fx", "fy", "fz", "ax", "ay", "az", "theta", "phi"]
 

@@ -13,6 +13,7 @@ from pathlib import Path
 import jinja2
 
 from . import __version__
+from .monitors import overlap_distance
 from .plan import Plan
 
 TYPES = {"fluid": 1, "wall": 2}
@@ -127,6 +128,8 @@ def context(plan: Plan) -> dict:
         "height": geo.height,
         "mass_by_type": masses,
         "sph_args": _sph_args(plan, [TYPES["wall"]] + distinct),
+        "rho0": num.rest_density,
+        "sound_speed": num.sound_speed,
         "body_force": body_force,
         "mobile_group": "mobile" if geo.bodies else "fluid",
         "skin": num.skin,
@@ -139,6 +142,9 @@ def context(plan: Plan) -> dict:
         "n_body_particles": sum(b.n_particles for b in geo.bodies),
         "contact": _contact(plan, btypes),
         "dump_extra": "mol " if geo.bodies else "",
+        "thermo_extra": "v_monitor_overlap " if geo.bodies else "",
+        "body_contact": 0.5 * geo.spacing,
+        "body_overlap": overlap_distance(plan) if geo.bodies else None,
         "output_every": num.output_every,
         "n_steps": num.n_steps,
     }

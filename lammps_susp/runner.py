@@ -11,6 +11,7 @@ from pathlib import Path
 
 from . import _env, driver, outputs
 from .check import assess, require_stable
+from .monitors import monitors
 from .errors import LammpsRunError, SceneError, SetupError
 from .plan import Plan, prepare
 from .render import render_input
@@ -104,7 +105,8 @@ def run(scene: Scene | str | Path, out: str | Path, *, np: int = 1, overwrite: b
     source = Path(plan.scene.source)
     if source.is_file():
         shutil.copyfile(source, out / outputs.SCENE_COPY)
-    outputs.write_json(out / outputs.JOB, {**job_description(plan), "warnings": report.warnings})
+    outputs.write_json(out / outputs.JOB, {**job_description(plan), "warnings": report.warnings,
+                                           "monitors": monitors(plan)})
 
     progress = progress and sys.stderr.isatty()
     if np == 1:

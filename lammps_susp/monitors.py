@@ -1,0 +1,57 @@
+"""Stability monitors evaluated at every output of a run.
+
+Each monitor is an equal-style LAMMPS variable (defined by the templates) and a limit; the
+driver evaluates them when a chunk of steps ends on an output step and stops the run when one
+is not finite or exceeds its limit. The limits, with reasons:
+
+* non-finite positions or velocities: any (the run has blown up);
+* largest density deviation |rho/rho0 - 1| of the fluid: 0.1 (the sound speed is chosen for
+  0.01; at ten times that the flow is no longer quasi-incompressible);
+* largest fluid speed over the speed of sound: 0.5 (density variation ~ Ma^2 = 25 %);
+* fluid particles past a wall's surface (z < 0 or z > height): any;
+* fluid particles within half a lattice spacing of a body particle (inside the body): any;
+* particles of two bodies within half their spacing (overlapping bodies): any.
+"""
+
+from __future__ import annotations
+
+from .plan import Plan
+
+DENSITY_LIMIT = 0.1
+MACH_LIMIT = 0.5
+
+
+def monitors(plan: Plan) -> list[dict]:
+    """Name, LAMMPS variable, limit and description of each monitor of a plan."""
+    items = [
+        {"name": "non-finite values", "variable": "monitor_nonfinite", "limit": 0.0,
+         "what": "positions or velocities that are NaN or infinite"},
+        {"name": "density deviation", "variable": "monitor_density", "limit": DENSITY_LIMIT,
+         "what": "largest |rho/rho0 - 1| of the fluid"},
+        {"name": "speed", "variable": "monitor_mach", "limit": MACH_LIMIT,
+         "what": "largest fluid speed over the speed of sound"},
+        {"name": "fluid in a wall", "variable": "monitor_in_wall", "limit": 0.0,
+         "what": "fluid particles past a wall's surface"},
+    ]
+    if plan.geometry.bodies:
+        items += [
+            {"name": "fluid in a body", "variable": "monitor_in_body", "limit": 0.0,
+             "what": "fluid particles within half a lattice spacing of a body particle"},
+            {"name": "overlapping bodies", "variable": "monitor_overlap", "limit": 0.0,
+             "what": "particles of two bodies within half their spacing"},
+        ]
+    return items
+
+
+def overlap_distance(plan: Plan) -> float:
+    """Half the smallest particle spacing inside any body (lattice bodies: dx/2) [m]."""
+    import numpy as np
+
+    spacing = plan.geometry.spacing
+    for bg in plan.geometry.bodies:
+        if bg.body.shape == "points" and bg.n_particles > 1:
+            p = bg.unwrapped
+            d = np.linalg.norm(p[:, None, :] - p[None, :, :], axis=-1)
+            np.fill_diagonal(d, np.inf)
+            spacing = min(spacing, float(d.min()))
+    return 0.5 * spacing
