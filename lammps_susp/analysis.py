@@ -34,13 +34,17 @@ def _dump_columns(path: Path) -> list[str]:
 def particles(out: str | Path):
     """The particle dump as an MDAnalysis Universe.
 
-    The extra per-atom columns of a frame (``density``, ``pressure``, and ``mol``, the body
-    of each particle, 0 for fluid and walls, in scenes with bodies) are in
-    ``u.trajectory.ts.data``. Masses are set from the run (the dump holds none).
+    ``ts.time`` is the simulated time (MDAnalysis takes the step number times dt).
+    Positions are LAMMPS's (z from the bottom wall's fluid-side surface): MDAnalysis moves
+    the box to the origin, which is undone here. The extra per-atom columns of a frame
+    (``density``, ``pressure``, and ``mol``, the body of each particle, 0 for fluid and walls,
+    in scenes with bodies) are in ``u.trajectory.ts.data``. Masses are set from the run (the
+    dump holds none).
     """
     import warnings
 
     import MDAnalysis as mda
+    from MDAnalysis.transformations import translate
 
     out = Path(out)
     s = summary(out)
@@ -49,13 +53,14 @@ def particles(out: str | Path):
     with warnings.catch_warnings():  # the dump has no masses: set below, not guessed
         warnings.filterwarnings("ignore", message="Guessed all Masses")
         u = mda.Universe(str(dump), format="LAMMPSDUMP", lammps_coordinate_convention="unscaled",
-                         additional_columns=extra, dt=s["dt"] * s["output_every"])
+                         additional_columns=extra, dt=s["dt"])
     masses = np.full(len(u.atoms), s["mass"])
     for b in s.get("bodies", []):
         first = 1 + sum(x["n_particles"] for x in s["bodies"] if x["index"] < b["index"])
         ids = u.atoms.ids
         masses[(ids >= first) & (ids < first + b["n_particles"])] = b["particle_mass"]
     u.atoms.masses = masses
+    u.trajectory.add_transformations(translate([b[0] for b in s["box"]]))
     return u
 
 

@@ -30,6 +30,10 @@ EPILOG = {
   lammps-susp check examples/jeffery-c.toml           time step, Mach, Re, resolution, run time
   lammps-susp check scene.toml --np 4 --json
 """,
+    "plot": """examples:
+  lammps-susp plot out/couette            profile, streamlines (+ bodies' figures), VTK series
+  lammps-susp plot out/couette --no-vtk
+""",
     "analyze": """examples:
   lammps-susp analyze out/jeffery-c            Jeffery orbit of body 1 -> jeffery.json, PNGs
   lammps-susp analyze out/jeffery-c --body 2
@@ -86,6 +90,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("scene", nargs="?", help="scene file (default: built-in Couette scene)")
     p.add_argument("--np", type=_positive_int, default=1, help="MPI ranks for the run time")
     p.add_argument("--json", action="store_true", help="print the values as JSON")
+
+    p = sub.add_parser("plot", help="figures (PNG) and the velocity field (VTK) of a run",
+                       epilog=EPILOG["plot"],
+                       formatter_class=argparse.RawDescriptionHelpFormatter,
+                       description="Write PNG figures of a run's velocity profiles, streamlines "
+                                   "and bodies, and its particles as a VTK time series "
+                                   "(particles.pvd) for ParaView.")
+    p.add_argument("output", help="output folder of a run")
+    p.add_argument("--no-vtk", action="store_true", help="skip the VTK files")
 
     p = sub.add_parser("analyze", help="compare a body's rotation with Jeffery's orbit",
                        epilog=EPILOG["analyze"],
@@ -179,6 +192,14 @@ def _cmd_analyze(args) -> int:
     return 0
 
 
+def _cmd_plot(args) -> int:
+    from .figures import plot_all
+
+    for path in plot_all(args.output, vtk=not args.no_vtk):
+        print(path)
+    return 0
+
+
 def _cmd_info(_args) -> int:
     from . import __version__, _env
 
@@ -205,7 +226,7 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 2
     handler = {"run": _cmd_run, "render": _cmd_render, "info": _cmd_info,
-               "analyze": _cmd_analyze, "check": _cmd_check}[args.command]
+               "analyze": _cmd_analyze, "check": _cmd_check, "plot": _cmd_plot}[args.command]
     try:
         return handler(args)
     except (SceneError, OutputExistsError) as err:

@@ -81,10 +81,10 @@ def test_heavy_body_settles_and_neutral_body_stays(tmp_path):
     of its volume-equivalent radius (the lattice sphere holds 136 particles: a = 3.19 dx,
     U_s = 5.65e-4 m/s). The walls 2.2 diameters away, the periodic images and the not yet
     terminal start slow it; a hydrodynamic radius below the volume one (see the Jeffery
-    test) speeds it up: between 0.4 and 1.2 U_s (seen: 0.52). The neutrally buoyant sphere's
+    test) speeds it up: between 0.4 and 1.2 U_s (seen: 0.60). The neutrally buoyant sphere's
     buoyancy (the hydrostatic pressure that the walls' Adami pressure carries) balances its
     weight: relative to the fluid beside it, it moves less than 2 % as far as the heavy one
-    (seen: 0.8 %)."""
+    (seen: 0.2 %)."""
     heavy_dz, heavy_vz, info = _settling(tmp_path, 2000.0, "heavy")
     radius = (3.0 * info["volume"] / (4.0 * math.pi)) ** (1.0 / 3.0)
     stokes = 2 * 1000.0 * 0.1 * radius**2 / (9 * 0.1)
