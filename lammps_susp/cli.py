@@ -19,6 +19,7 @@ EPILOG = {
   lammps-susp run                               small built-in Couette flow, a few seconds
   lammps-susp run scene.toml -o out/couette     run a scene into out/couette
   lammps-susp run scene.toml -o out/c --np 2    the same on 2 MPI ranks
+  lammps-susp run scene.toml -o out/c --resume  continue it after Ctrl-C or a crash
 """,
     "render": """examples:
   lammps-susp render scene.toml > in.lmp && lmp -in in.lmp
@@ -72,6 +73,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--np", type=_positive_int, default=1, help="MPI ranks (default 1)")
     p.add_argument("--overwrite", action="store_true",
                    help="replace the results of an earlier run in the output folder")
+    p.add_argument("--resume", action="store_true",
+                   help="continue an interrupted run in the output folder from its newest "
+                        "restart file")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
     p = sub.add_parser("render", help="print the LAMMPS input of a scene", epilog=EPILOG["render"],
@@ -149,9 +153,13 @@ def _cmd_run(args) -> int:
     require_stable(plan, report)
     for warning in report.warnings:
         print(f"lammps-susp: warning: {warning}", file=sys.stderr)
+    if args.resume and not args.output:
+        raise SceneError("--resume needs the output folder of the run: -o FOLDER")
+    if args.resume and args.overwrite:
+        raise SceneError("--resume and --overwrite contradict each other: choose one")
     out = Path(args.output) if args.output else _default_output(plan.scene.name)
     result = run(plan.scene, out, np=args.np, overwrite=args.overwrite,
-                 progress=not args.no_progress)
+                 progress=not args.no_progress, resume=args.resume)
     s = result.summary
     print(f"{s['scene']}: {s['n_steps']} steps of {s['dt']:.4g} s, {s['n_particles']['total']} "
           f"particles, {s['n_ranks']} rank(s), {s['wall_time_s']:.1f} s, "

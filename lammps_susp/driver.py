@@ -81,29 +81,61 @@ class _Progress:
 PROGRESS_ENV = "LAMMPS_SUSP_PROGRESS"
 
 
-def execute(out: str | Path, progress: bool = True, finalize_mpi: bool = False) -> dict:
+def _prepare_resume(out: Path, me: int) -> dict:
+    """The state to resume from; trims (on rank 0) the outputs written after the restart.
+
+    The particle dump and the slab profile (fix ave/chunk, one sample per output) are cut
+    before the restart step, which the resumed run writes again when it starts; the wall
+    forces (fix ave/time, averaged over the interval that ends at an output) after it. The
+    bodies' dump keeps the restart step, so that it holds that frame twice: the bodies are
+    built anew, and the repeated frame lets bodies.csv carry their orientation across."""
+    state = outputs.read_json(out / outputs.PROGRESS)
+    step = state["step"]
+    if me == 0:
+        outputs.trim_dump(out / outputs.DUMP, step)
+        outputs.trim_dump(out / outputs.BODIES_RAW, step + 1)
+        outputs.trim_averages(out / outputs.PROFILE_RAW, step - 1)
+        outputs.trim_averages(out / outputs.RHEOLOGY_RAW, step)
+    return state
+
+
+def execute(out: str | Path, progress: bool = True, finalize_mpi: bool = False,
+            resume: bool = False) -> dict:
     """Run the job prepared in ``out``; returns the summary (also in summary.json).
 
     ``progress``: show a bar on stderr (rank 0 only). ``finalize_mpi``: end MPI when done
     (an mpirun rank): every rank waits there until rank 0 has written the outputs; a rank
-    that left without it would make mpirun kill the others.
+    that left without it would make mpirun kill the others. ``resume``: continue from the
+    newest restart file of ``progress.json``.
     """
     out = Path(out).resolve()
     job = outputs.read_json(out / outputs.JOB)
-    setup_text = split_run((out / outputs.INPUT).read_text())
 
     _env.prepare()
     if not _env.plugin_available():
         raise SetupError(f"plugin {_env.PLUGIN_FILE} is missing: reinstall lammps-susp")
     from lammps import lammps
 
-    lmp = lammps(cmdargs=["-nocite", "-screen", "none", "-log", str(out / outputs.LOG),
-                          "-var", "out", str(out)])
+    args = ["-nocite", "-screen", "none", "-log", "none", "-var", "out", str(out)]
+    if resume:
+        state = outputs.read_json(out / outputs.PROGRESS)
+        args += ["-var", "restart", str(out / state["restart"])]
+    lmp = lammps(cmdargs=args)
     me = lmp.extract_setting("world_rank")
+    if resume:
+        state = _prepare_resume(out, me)
+        setup_text = split_run((out / outputs.RESUME_INPUT).read_text())
+        done, wall_before = state["step"], state["wall_time_s"]
+        lmp.command(f"log {out / outputs.LOG} append")
+    else:
+        setup_text = split_run((out / outputs.INPUT).read_text())
+        done, wall_before = 0, 0.0
+        lmp.command(f"log {out / outputs.LOG}")
     n_steps, dt = job["n_steps"], job["dt"]
-    status, done, loop_seconds = "ok", 0, 0.0
-    natoms = 0
+    status, natoms = "ok", 0
     bar = _Progress(progress and me == 0, job["scene"], n_steps, dt)
+    bar.update(done)
+    start = time.perf_counter()
     try:
         if "sph/adami" not in lmp.available_styles("pair"):
             raise SetupError("LAMMPS did not load pair style sph/adami from "
@@ -115,12 +147,17 @@ def execute(out: str | Path, progress: bool = True, finalize_mpi: bool = False) 
                                  f"{job['n_particles']['total']}")
         chunk = chunk_length(n_steps, job["output_every"])
         monitors = job.get("monitors", [])
-        start = time.perf_counter()
+        restart_every = job.get("restart_every", n_steps)
+        last_restart, first = done, True
+        # the next restart file: not the one this run may have resumed from
+        next_name = outputs.RESTARTS[1] if (resume and state["restart"] == outputs.RESTARTS[0]) \
+            else outputs.RESTARTS[0]
         while done < n_steps:
             n = min(chunk, n_steps - done)
-            first, last = done == 0, done + n == n_steps
+            last = done + n == n_steps
             lmp.command(f"run {n} pre {'yes' if first else 'no'} post {'yes' if last else 'no'}")
             done += n
+            first = False
             bar.update(done)
             failed = check_monitors(lmp, monitors)
             if failed is not None:
@@ -130,7 +167,14 @@ def execute(out: str | Path, progress: bool = True, finalize_mpi: bool = False) 
                           f"{done * dt:.6g} s): {m['what']} = {value:.6g}, limit {m['limit']:g}; "
                           f"restart file {outputs.RESTART}")
                 break
-        loop_seconds = time.perf_counter() - start
+            if not last and done - last_restart >= restart_every:
+                _write_restart(lmp, out, me, done, wall_before + time.perf_counter() - start,
+                               next_name)
+                next_name = outputs.RESTARTS[1 - outputs.RESTARTS.index(next_name)]
+                last_restart = done
+                # write_restart re-initialises LAMMPS (neighbour lists among others), which
+                # only the setup of a run ("pre yes") completes again
+                first = True
     except KeyboardInterrupt:
         status = f"interrupted at step {done} of {n_steps}"
     except SetupError:
@@ -140,6 +184,7 @@ def execute(out: str | Path, progress: bool = True, finalize_mpi: bool = False) 
         status = f"LAMMPS error at step {done}: {str(err).strip()}"
     finally:
         bar.close()
+    loop_seconds = wall_before + time.perf_counter() - start
     try:
         summary = _summarize(out, job, lmp, status, done, natoms, loop_seconds)
     finally:
@@ -148,6 +193,16 @@ def execute(out: str | Path, progress: bool = True, finalize_mpi: bool = False) 
         else:
             lmp.close()
     return summary
+
+
+def _write_restart(lmp, out: Path, me: int, step: int, wall_time_s: float, name: str) -> None:
+    """A periodic restart file, then progress.json naming it: the two restart names are used
+    in turn, so a run killed while writing one keeps the other and the progress file that
+    names it."""
+    lmp.command(f"write_restart {out / name}")
+    if me == 0:
+        outputs.write_json(out / outputs.PROGRESS, {"step": step, "restart": name,
+                                                    "wall_time_s": wall_time_s})
 
 
 def _summarize(out: Path, job: dict, lmp, status: str, done: int, natoms: int,
@@ -192,12 +247,14 @@ def _summarize(out: Path, job: dict, lmp, status: str, done: int, natoms: int,
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
+    resume = "--resume" in argv
+    argv = [a for a in argv if a != "--resume"]
     if len(argv) != 1:
-        print("usage: python -m lammps_susp.driver OUTPUT_FOLDER", file=sys.stderr)
+        print("usage: python -m lammps_susp.driver OUTPUT_FOLDER [--resume]", file=sys.stderr)
         return 2
     try:
         summary = execute(argv[0], progress=os.environ.get(PROGRESS_ENV) == "1",
-                          finalize_mpi=True)
+                          finalize_mpi=True, resume=resume)
     except (SetupError, LammpsRunError) as err:
         print(f"lammps-susp: {err}", file=sys.stderr)
         return 1

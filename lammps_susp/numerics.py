@@ -17,7 +17,9 @@ Defaults, each with its reason (model.md; Morris et al. 1997; the authors' HOOMD
   body's mass M);
 * outputs every ``output_interval`` (``end_time/20`` by default): dt is rounded down so that
   an interval is a whole number of steps, and the run ends at the first step at or after
-  ``end_time``.
+  ``end_time``;
+* a restart file about every ``end_time/20`` (or ``restart_interval``, rounded to outputs):
+  an interrupted run loses at most that much.
 """
 
 from __future__ import annotations
@@ -36,6 +38,7 @@ CONTACT_CUTOFF = 5.0  #: the contact force is cut off at s = CONTACT_CUTOFF / ta
 BACKGROUND_PRESSURE_FACTOR = 0.05  #: p0 = factor * rho0 c^2
 DT_SAFETY = 0.8  #: dt = DT_SAFETY * eq. 26 limit
 DEFAULT_OUTPUTS = 20  #: outputs per run when output_interval is not given
+DEFAULT_RESTARTS = 20  #: restart files per run when restart_interval is not given
 
 
 @dataclass(frozen=True)
@@ -52,6 +55,7 @@ class Numerics:
     dt_limited_by: str = ""  #: the eq. 26 term that sets the stability limit
     n_steps: int = 0
     output_every: int = 1  #: steps between outputs
+    restart_every: int = 1  #: steps between restart files (a multiple of output_every)
     skin: float = 0.0  #: neighbour skin [m]
     comm_cutoff: float | None = None  #: ghost cutoff when bodies need more than the pair's [m]
     body_mass: tuple[float, ...] = ()  #: particle mass of each body [kg]
@@ -165,6 +169,10 @@ def choose_numerics(scene: Scene, geometry: Geometry) -> Numerics:
     output_every = max(1, math.ceil(interval / dt_wanted * (1.0 - 1e-12)))
     dt = interval / output_every
     n_steps = max(1, math.ceil(run.end_time / dt * (1.0 - 1e-12)))
+    if run.restart_interval is not None:
+        restart_outputs = max(1, round(run.restart_interval / (output_every * dt)))
+    else:
+        restart_outputs = max(1, math.ceil(n_steps / output_every / DEFAULT_RESTARTS))
     skin = SKIN_FACTOR * geometry.spacing
     comm_cutoff = None
     if geometry.bodies:
@@ -185,6 +193,7 @@ def choose_numerics(scene: Scene, geometry: Geometry) -> Numerics:
         dt_limited_by=limited_by,
         n_steps=n_steps,
         output_every=output_every,
+        restart_every=restart_outputs * output_every,
         skin=skin,
         comm_cutoff=comm_cutoff,
         body_mass=body_mass,

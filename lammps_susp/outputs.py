@@ -17,6 +17,9 @@ Contract (documented in the README):
 ``summary.json``           the run: scene, particle counts, steps, dt, timing, status, ...
 ``job.json``               what the run layer needs to drive LAMMPS (written before the run)
 ``restart.lammps``         LAMMPS restart file, written when a stability monitor stops a run
+``restart.a/b.lammps``     periodic restart files, written in turn (one is always complete)
+``progress.json``          the newest complete restart file, its step, and the run time so far
+``resume.lmp``             the input that continues the run from a restart file (--resume)
 """
 
 from __future__ import annotations
@@ -42,9 +45,12 @@ SUMMARY = "summary.json"
 JOB = "job.json"
 SCENE_COPY = "scene.toml"
 RESTART = "restart.lammps"
+RESUME_INPUT = "resume.lmp"
+PROGRESS = "progress.json"
+RESTARTS = ("restart.a.lammps", "restart.b.lammps")
 
 RESULT_FILES = (INPUT, LOG, DUMP, PROFILE_RAW, PROFILE, RHEOLOGY_RAW, RHEOLOGY, BODIES_RAW,
-                BODIES, SUMMARY, JOB, SCENE_COPY, RESTART)
+                BODIES, SUMMARY, JOB, SCENE_COPY, RESTART, RESUME_INPUT, PROGRESS, *RESTARTS)
 BODY_COLUMNS = ["time", "body", "x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz",
                 "qw", "qx", "qy", "qz", "fx", "fy", "fz", "ax", "ay", "az", "theta", "phi"]
 
@@ -189,25 +195,36 @@ def write_bodies_csv(raw: Path, out: Path, dt: float, orientations: dict[int, li
 
     LAMMPS's quaternion turns the principal axes of a body's inertia into the lab frame; the
     scene's orientation turns the body's own axes (a, b, c) into it. The body's orientation
-    at time t is (q_lammps(t) q_lammps(0)^-1) q_scene: the rotation since the start applied
-    to the orientation the scene gave.
+    at time t is q_lammps(t) q_lammps(t0)^-1 q_body(t0): the rotation since an anchor time
+    t0 applied to the body's orientation then, first the start and the scene's orientation.
+    A resumed run builds its bodies anew and may pick other principal axes; it writes the
+    restart step's frame once more, and that repeated frame becomes the new anchor.
     """
     frames = read_dump_local(raw)
-    q0_lammps: dict[int, np.ndarray] = {}
+    conj = np.array([1.0, -1.0, -1.0, -1.0])
+    anchor_lammps: dict[int, np.ndarray] = {}
+    anchor_body = {k: np.asarray(q, dtype=float) for k, q in orientations.items()}
+    current: dict[int, np.ndarray] = {}
+    written, previous_step = 0, None
     with open(out, "w", newline="") as handle:
         writer = csv.writer(handle)
         writer.writerow(BODY_COLUMNS)
         for step, columns, rows in frames:
             col = {name: k for k, name in enumerate(columns)}
+            repeated = step == previous_step
+            previous_step = step
             for row in sorted(rows, key=lambda r: r[col["body"]]):
                 body = int(row[col["body"]])
                 q = np.array([row[col[k]] for k in ("qw", "qx", "qy", "qz")])
-                q0 = q0_lammps.setdefault(body, q)
-                q_rel = quaternion_multiply(q, q0 * np.array([1.0, -1.0, -1.0, -1.0]))
-                q_body = quaternion_multiply(q_rel, np.asarray(orientations[body], dtype=float))
+                if repeated:  # a resumed run's new principal axes: re-anchor, write nothing
+                    anchor_lammps[body], anchor_body[body] = q, current[body]
+                    continue
+                q0 = anchor_lammps.setdefault(body, q)
+                q_body = quaternion_multiply(quaternion_multiply(q, q0 * conj), anchor_body[body])
                 q_body /= np.linalg.norm(q_body)
                 if q_body[0] < 0.0:
                     q_body = -q_body
+                current[body] = q_body
                 axis = rotate(q_body, np.array([1.0, 0.0, 0.0]))
                 theta = float(np.arccos(np.clip(axis[1], -1.0, 1.0)))
                 phi = float(np.arctan2(axis[0], axis[2]))
@@ -216,4 +233,53 @@ def write_bodies_csv(raw: Path, out: Path, dt: float, orientations: dict[int, li
                     row[col[k]] for k in ("fx", "fy", "fz")] + list(axis) + [theta, phi]
                 writer.writerow([repr(float(v)) if k != 1 else str(int(v))
                                  for k, v in enumerate(values)])
-    return len(frames)
+            if not repeated:
+                written += 1
+    return written
+
+
+def trim_dump(path: Path, before_step: int) -> None:
+    """Keep the frames of a LAMMPS dump (custom or local) with timestep < before_step."""
+    if not path.exists():
+        return
+    kept, frame, step = [], [], None
+    with open(path) as handle:
+        for line in handle:
+            if line.startswith("ITEM: TIMESTEP"):
+                if frame and step is not None and step < before_step:
+                    kept.extend(frame)
+                frame, step = [line], None
+                continue
+            if step is None and frame and frame[-1].startswith("ITEM: TIMESTEP"):
+                step = int(line)
+            frame.append(line)
+    if frame and step is not None and step < before_step:
+        kept.extend(frame)
+    _replace(path, kept)
+
+
+def trim_averages(path: Path, upto_step: int) -> None:
+    """Keep the comment lines and the blocks/rows of a fix ave/chunk or ave/time file whose
+    timestep is <= upto_step."""
+    if not path.exists():
+        return
+    kept, keep = [], True
+    with open(path) as handle:
+        lines = handle.readlines()
+    chunked = any(line.startswith("# Chunk") for line in lines[:4])
+    for line in lines:
+        if line.startswith("#") or not line.strip():
+            kept.append(line)
+            continue
+        fields = line.split()
+        if not chunked or not line.startswith(" "):  # a row (ave/time) or a block header
+            keep = int(fields[0]) <= upto_step
+        if keep:
+            kept.append(line)
+    _replace(path, kept)
+
+
+def _replace(path: Path, lines: list[str]) -> None:
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text("".join(lines))
+    tmp.replace(path)

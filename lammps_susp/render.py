@@ -150,11 +150,16 @@ def context(plan: Plan) -> dict:
     }
 
 
-def render_input(plan: Plan, include_run: bool = True) -> str:
-    """The LAMMPS input of a plan; without the final ``run`` when the caller drives the run."""
+def render_input(plan: Plan, include_run: bool = True, resume: bool = False) -> str:
+    """The LAMMPS input of a plan; without the final ``run`` when the caller drives the run.
+
+    ``resume``: the input that continues a run from the restart file named by the LAMMPS
+    variable ``restart`` (``-var restart FILE``), appending to the output files.
+    """
     name = "suspension.lmp.j2" if plan.geometry.bodies else "channel.lmp.j2"
     template = _environment().get_template(name)
-    text = template.render(context(plan))
+    text = template.render({**context(plan), "resume": resume,
+                            "file_mode": "append" if resume else "file"})
     if not include_run:
         head, sep, _ = text.rpartition("# ---- run\n")
         if not sep:

@@ -12,7 +12,7 @@ from pathlib import Path
 from . import _env, driver, outputs
 from .check import assess, require_stable
 from .monitors import monitors
-from .errors import LammpsRunError, SceneError, SetupError
+from .errors import LammpsRunError, OutputExistsError, SceneError, SetupError
 from .plan import Plan, prepare
 from .render import render_input
 from .scene import Scene
@@ -87,7 +87,7 @@ def _package_version() -> str:
 
 
 def run(scene: Scene | str | Path, out: str | Path, *, np: int = 1, overwrite: bool = False,
-        progress: bool = True) -> RunResult:
+        progress: bool = True, resume: bool = False) -> RunResult:
     """Simulate a scene into the folder ``out`` with ``np`` MPI ranks.
 
     Raises SceneError for a bad scene or one that cannot be stable (lammps_susp.check),
@@ -100,30 +100,53 @@ def run(scene: Scene | str | Path, out: str | Path, *, np: int = 1, overwrite: b
     report = assess(plan, np)
     require_stable(plan, report)
     out = Path(out)
-    outputs.prepare_folder(out, overwrite)
-    (out / outputs.INPUT).write_text(render_input(plan))
-    source = Path(plan.scene.source)
-    if source.is_file():
-        shutil.copyfile(source, out / outputs.SCENE_COPY)
-    outputs.write_json(out / outputs.JOB, {**job_description(plan), "warnings": report.warnings,
-                                           "monitors": monitors(plan)})
+    if resume:
+        _check_resumable(plan, out)
+    else:
+        outputs.prepare_folder(out, overwrite)
+        (out / outputs.INPUT).write_text(render_input(plan))
+        (out / outputs.RESUME_INPUT).write_text(render_input(plan, resume=True))
+        source = Path(plan.scene.source)
+        if source.is_file():
+            shutil.copyfile(source, out / outputs.SCENE_COPY)
+        outputs.write_json(out / outputs.JOB, {**job_description(plan),
+                                               "warnings": report.warnings,
+                                               "monitors": monitors(plan),
+                                               "restart_every": plan.numerics.restart_every})
 
     progress = progress and sys.stderr.isatty()
     if np == 1:
-        summary = driver.execute(out, progress=progress)
+        summary = driver.execute(out, progress=progress, resume=resume)
     else:
-        summary = _run_mpi(out, np, progress)
+        summary = _run_mpi(out, np, progress, resume)
     if summary["status"] != "ok":
         raise LammpsRunError(f"run in '{out}' stopped: {summary['status']}")
     return RunResult(out=out, summary=summary)
 
 
-def _run_mpi(out: Path, np: int, progress: bool) -> dict:
+def _check_resumable(plan: Plan, out: Path) -> None:
+    """Refuse to resume a folder that holds no interrupted run of this very scene."""
+    if not (out / outputs.JOB).exists() or not (out / outputs.INPUT).exists():
+        raise OutputExistsError(f"'{out}' holds no run to resume (no {outputs.JOB})")
+    if not (out / outputs.PROGRESS).exists():
+        raise OutputExistsError(f"'{out}' has no restart file to resume from (no "
+                                f"{outputs.PROGRESS}): run it again with --overwrite")
+    if (out / outputs.INPUT).read_text() != render_input(plan):
+        raise SceneError(f"{plan.scene.source}: the scene differs from the one the run in "
+                         f"'{out}' started with: resume with the same scene")
+    summary = out / outputs.SUMMARY
+    if summary.exists() and outputs.read_json(summary).get("status") == "ok":
+        raise OutputExistsError(f"the run in '{out}' is complete: nothing to resume")
+
+
+def _run_mpi(out: Path, np: int, progress: bool, resume: bool = False) -> dict:
     launcher = _env.mpirun()
     if launcher is None:
         raise SetupError("mpirun of the mpich wheel not found: install lammps[mpi]")
     _env.prepare()  # LD_LIBRARY_PATH for the ranks
     cmd = [str(launcher), "-np", str(np), sys.executable, "-m", "lammps_susp.driver", str(out)]
+    if resume:
+        cmd.append("--resume")
     env = dict(os.environ, **{driver.PROGRESS_ENV: "1" if progress else "0"})
     proc = subprocess.run(cmd, env=env)
     summary_path = out / outputs.SUMMARY

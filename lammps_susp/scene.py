@@ -14,7 +14,8 @@ Tables and keys (units in brackets; defaults and their reasons in the README):
                   optional ``sound_speed`` [m/s], ``background_pressure`` [Pa]
 ``[walls]``       ``speed`` [m/s] (top +U, bottom -U along x) or ``top``/``bottom`` vectors
 ``[body_force]``  ``acceleration = [gx, gy, gz]`` [m/s^2]
-``[run]``         ``end_time`` [s], optional ``dt`` [s], ``output_interval`` [s]
+``[run]``         ``end_time`` [s], optional ``dt`` [s], ``output_interval`` [s],
+                  ``restart_interval`` [s]
 """
 
 from __future__ import annotations
@@ -77,6 +78,7 @@ class RunSettings:
     end_time: float  #: simulated time [s]
     dt: float | None = None  #: time step [s]; None: from eq. 26 with a safety factor
     output_interval: float | None = None  #: time between outputs [s]; None: end_time/20
+    restart_interval: float | None = None  #: time between restart files [s]; None: ~end/20
 
 
 SHAPES = ("sphere", "spheroid", "ellipsoid", "points")
@@ -331,8 +333,11 @@ def _read_run(t: _Table) -> RunSettings:
     interval = t.real("output_interval", "simulated time between outputs, s", required=False)
     if interval is not None and interval > end_time:
         t.fail(f"[run] output_interval = {interval!r}: must not exceed end_time = {end_time!r}")
+    restart = t.real("restart_interval", "simulated time between restart files, s",
+                     required=False)
     t.finish()
-    return RunSettings(end_time=end_time, dt=dt, output_interval=interval)
+    return RunSettings(end_time=end_time, dt=dt, output_interval=interval,
+                       restart_interval=restart)
 
 
 def _read_initial_velocity(t: _Table) -> str:

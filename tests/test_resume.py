@@ -1,0 +1,110 @@
+"""Restart and resume: a run killed mid-way continues from its newest restart file, and its
+CSV outputs then equal those of an uninterrupted run, no row missing or duplicated."""
+
+import copy
+import json
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from conftest import run_cli
+from lammps_susp import OutputExistsError, SceneError, outputs, run, scene_from_dict
+from lammps_susp.monitors import monitors
+from lammps_susp.plan import prepare
+from lammps_susp.render import render_input
+from lammps_susp.runner import job_description
+from test_scene import BASE, modified
+
+CHANNEL = modified("run.end_time", 0.3)
+CHANNEL["run"].update(output_interval=0.01, restart_interval=0.03)
+
+
+def with_bodies():
+    data = copy.deepcopy(CHANNEL)
+    data["domain"].update(lx=0.008, ly=0.008)
+    data["fluid"]["initial_velocity"] = "couette"
+    data["run"].update(end_time=0.06, output_interval=0.002, restart_interval=0.006)
+    data["bodies"] = [
+        {"shape": "sphere", "radius": 0.0012, "center": [0.0003, 0.004, 0.0035]},
+        {"shape": "spheroid", "a": 0.0015, "b": 0.001, "center": [0.0045, 0.004, 0.0065],
+         "theta": 1.0, "phi": 0.3},
+    ]
+    return data
+
+
+def start_and_kill(data, out, after_step):
+    """The run of ``data`` in its own process, killed (SIGKILL) once a restart file at or
+    after ``after_step`` exists, as a crash or a cluster's time limit would."""
+    plan = prepare(scene_from_dict(data))
+    outputs.prepare_folder(out, False)
+    (out / outputs.INPUT).write_text(render_input(plan))
+    (out / outputs.RESUME_INPUT).write_text(render_input(plan, resume=True))
+    outputs.write_json(out / outputs.JOB, {**job_description(plan), "warnings": [],
+                                           "monitors": monitors(plan),
+                                           "restart_every": plan.numerics.restart_every})
+    proc = subprocess.Popen([sys.executable, "-m", "lammps_susp.driver", str(out)])
+    progress = out / outputs.PROGRESS
+    deadline = time.time() + 120
+    while time.time() < deadline and proc.poll() is None:
+        if progress.exists() and json.loads(progress.read_text())["step"] >= after_step:
+            break
+        time.sleep(0.02)
+    time.sleep(0.2)  # let it run past the restart, so outputs must be cut back
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert not (out / outputs.SUMMARY).exists(), "the run ended before it could be killed"
+    return json.loads(progress.read_text())
+
+
+@pytest.mark.parametrize("case", ["channel", "bodies"])
+def test_killed_run_resumes_to_the_uninterrupted_result(tmp_path, case):
+    data = CHANNEL if case == "channel" else with_bodies()
+    reference = run(scene_from_dict(data), tmp_path / "reference", progress=False)
+    out = tmp_path / "killed"
+    n_steps = reference.summary["n_steps"]
+    state = start_and_kill(data, out, after_step=n_steps // 3)
+    assert 0 < state["step"] < n_steps
+    resumed = run(scene_from_dict(data), out, progress=False, resume=True)
+    assert resumed.summary["status"] == "ok" and resumed.summary["n_steps"] == n_steps
+    names = ["profile.csv", "rheology.csv"] + (["bodies.csv"] if case == "bodies" else [])
+    for name in names:
+        a = pd.read_csv(reference.out / name)
+        b = pd.read_csv(out / name)
+        assert a.shape == b.shape, name
+        key = ["time", "body"] if name == "bodies.csv" else ["time", "z"] if "profile" in name \
+            else ["time"]
+        assert not b.duplicated(key).any(), name
+        np.testing.assert_array_equal(a[key].to_numpy(), b[key].to_numpy())
+        # the restarts sit at the same steps in both runs: the same trajectory, to round-off
+        # (read_restart orders the atoms differently in memory, so sums run in another
+        # order), column by column against the column's scale
+        for column in a.columns:
+            scale = np.abs(a[column]).max()
+            assert np.abs(a[column] - b[column]).max() <= 1e-8 * scale, (name, column)
+    frames = (out / "particles.lammpstrj").read_text().count("ITEM: TIMESTEP")
+    assert frames == reference.summary["n_outputs"]
+
+
+def test_resume_refuses_what_it_cannot_continue(tmp_path):
+    scene = scene_from_dict(CHANNEL)
+    with pytest.raises(OutputExistsError, match="holds no run to resume"):
+        run(scene, tmp_path / "empty", progress=False, resume=True)
+    done = run(scene_from_dict(modified("run.end_time", 0.01)), tmp_path / "done",
+               progress=False)
+    (done.out / outputs.PROGRESS).write_text(json.dumps({"step": 1, "restart": "x",
+                                                         "wall_time_s": 0}))
+    with pytest.raises(SceneError, match="the scene differs"):
+        run(scene, done.out, progress=False, resume=True)
+    with pytest.raises(OutputExistsError, match="is complete: nothing to resume"):
+        run(scene_from_dict(modified("run.end_time", 0.01)), done.out, progress=False,
+            resume=True)
+
+
+def test_cli_resume_needs_the_folder(tmp_path):
+    proc = run_cli("run", "--resume", cwd=tmp_path)
+    assert proc.returncode == 2 and "--resume needs the output folder" in proc.stderr
