@@ -176,7 +176,15 @@ def execute(out: str | Path, progress: bool = True, finalize_mpi: bool = False,
                 # only the setup of a run ("pre yes") completes again
                 first = True
     except KeyboardInterrupt:
+        # the signal is handled once LAMMPS returns: the step it reached is LAMMPS's own
+        done = int(lmp.extract_global("ntimestep"))
         status = f"interrupted at step {done} of {n_steps}"
+        if lmp.extract_setting("world_size") == 1:
+            # one rank: save the state now (with several, the ranks may not all have
+            # stopped at the same point, so the last periodic restart is the one to use)
+            _write_restart(lmp, out, me, done, wall_before + time.perf_counter() - start,
+                           outputs.RESTARTS[0])
+            status += f"; resume with --resume (restart file {outputs.RESTARTS[0]})"
     except SetupError:
         lmp.close()
         raise

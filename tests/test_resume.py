@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from conftest import run_cli
+from conftest import cli_command, run_cli
 from lammps_susp import OutputExistsError, SceneError, outputs, run, scene_from_dict
 from lammps_susp.monitors import monitors
 from lammps_susp.plan import prepare
@@ -108,3 +108,30 @@ def test_resume_refuses_what_it_cannot_continue(tmp_path):
 def test_cli_resume_needs_the_folder(tmp_path):
     proc = run_cli("run", "--resume", cwd=tmp_path)
     assert proc.returncode == 2 and "--resume needs the output folder" in proc.stderr
+
+
+def test_ctrl_c_saves_the_state_and_resume_finishes_the_run(tmp_path):
+    """SIGINT to a one-rank run: it stops between chunks, writes a restart at that step and
+    says so; --resume then completes it with every output once."""
+    path = tmp_path / "scene.toml"
+    path.write_text(
+        "[scene]\nname='t'\n[domain]\nlx=0.004\nly=0.004\nheight=0.01\nresolution=20\n"
+        "[fluid]\ndensity=1000.0\nviscosity=0.1\n[walls]\nspeed=0.01\n"
+        "[run]\nend_time=0.6\noutput_interval=0.01\nrestart_interval=0.3\n")
+    out = tmp_path / "out"
+    proc = subprocess.Popen(cli_command() + ["run", str(path), "-o", str(out), "--no-progress"],
+                            stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 60
+    while time.time() < deadline and not (out / "profile.lammps").exists():
+        time.sleep(0.05)
+    time.sleep(0.8)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 1 and "interrupted at step" in err and "--resume" in err
+    state = json.loads((out / outputs.PROGRESS).read_text())
+    assert state["restart"] == "restart.a.lammps" and 0 < state["step"] < 840
+    proc = run_cli("run", path, "-o", out, "--resume", "--no-progress")
+    assert proc.returncode == 0, proc.stderr
+    profile = pd.read_csv(out / "profile.csv")
+    assert not profile.duplicated(["time", "z"]).any()
+    assert np.allclose(np.unique(profile.time), np.arange(61) * 0.01, atol=1e-9)
