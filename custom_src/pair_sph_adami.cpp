@@ -79,7 +79,8 @@ PairSPHAdami::PairSPHAdami(LAMMPS *lmp) :
     Pair(lmp), rho0(0.0), soundspeed(0.0), p0(0.0), mu_default(0.0), cut(0.0), tait_b(0.0),
     w_norm(0.0), dw_norm(0.0), inv_cut(0.0), kind(nullptr), mu_type(nullptr), mu_ij(nullptr),
     have_solid(0), rigid(0), nmax(0), ndens(nullptr), press(nullptr), pn2(nullptr), inv_n2(nullptr),
-    vel(nullptr), adami(nullptr), density(nullptr), comm_stage(COMM_DENSITY)
+    vel(nullptr), adami(nullptr), density(nullptr), nsolid(nullptr), solid_fraction(nullptr),
+    comm_stage(COMM_DENSITY)
 {
   gravity[0] = gravity[1] = gravity[2] = 0.0;
   single_enable = 0;
@@ -100,6 +101,8 @@ PairSPHAdami::~PairSPHAdami()
   memory->destroy(vel);
   memory->destroy(adami);
   memory->destroy(density);
+  memory->destroy(nsolid);
+  memory->destroy(solid_fraction);
   if (allocated) {
     memory->destroy(setflag);
     memory->destroy(cutsq);
@@ -142,10 +145,14 @@ void PairSPHAdami::compute(int eflag, int vflag)
   density_pass();
   if (force->newton_pair) {
     comm_stage = COMM_DENSITY;
-    comm->reverse_comm(this, 1);
+    comm->reverse_comm(this, 2);
   }
   const double w0 = w_norm;    // W(0)
-  for (int i = 0; i < nlocal; i++) ndens[i] += w0;
+  int *type = atom->type;
+  for (int i = 0; i < nlocal; i++) {
+    ndens[i] += w0;
+    if (kind[type[i]] == SOLID) nsolid[i] += w0;
+  }
   comm_stage = COMM_DENSITY;
   comm->forward_comm(this, 1);
 
@@ -174,6 +181,7 @@ void PairSPHAdami::density_pass()
 
   for (int i = 0; i < nall; i++) {
     ndens[i] = 0.0;
+    nsolid[i] = 0.0;
     if (kind[type[i]] == SOLID)
       for (int k = 0; k < NSUM; k++) adami[i][k] = 0.0;
   }
@@ -190,7 +198,7 @@ void PairSPHAdami::density_pass()
     const int ikind = kind[type[i]];
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
-    double ni = 0.0;
+    double ni = 0.0, nsi = 0.0;
 
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
@@ -206,9 +214,13 @@ void PairSPHAdami::density_pass()
       const double w = w_norm * a2 * a2 * a2 * (1.0 + 6.0 * q + (35.0 / 3.0) * q * q);
 
       ni += w;
-      if (newton_pair || j < nlocal) ndens[j] += w;
-
       const int jkind = kind[type[j]];
+      if (jkind == SOLID) nsi += w;
+      if (newton_pair || j < nlocal) {
+        ndens[j] += w;
+        if (ikind == SOLID) nsolid[j] += w;
+      }
+
       if (ikind != jkind) {
         if (ikind == SOLID)
           sf_pairs.push_back({i, j, w});
@@ -231,6 +243,7 @@ void PairSPHAdami::density_pass()
       }
     }
     ndens[i] += ni;
+    nsolid[i] += nsi;
   }
 }
 
@@ -453,7 +466,11 @@ void PairSPHAdami::grow_peratom()
   memory->destroy(vel);
   memory->destroy(adami);
   memory->destroy(density);
+  memory->destroy(nsolid);
+  memory->destroy(solid_fraction);
   memory->create(ndens, nmax, "sph/adami:ndens");
+  memory->create(nsolid, nmax, "sph/adami:nsolid");
+  memory->create(solid_fraction, nmax, "sph/adami:solid_fraction");
   memory->create(press, nmax, "sph/adami:press");
   memory->create(pn2, nmax, "sph/adami:pn2");
   memory->create(inv_n2, nmax, "sph/adami:inv_n2");
@@ -745,7 +762,10 @@ int PairSPHAdami::pack_reverse_comm(int n, int first, double *buf)
   int m = 0;
   const int last = first + n;
   if (comm_stage == COMM_DENSITY) {
-    for (int i = first; i < last; i++) buf[m++] = ndens[i];
+    for (int i = first; i < last; i++) {
+      buf[m++] = ndens[i];
+      buf[m++] = nsolid[i];
+    }
   } else {
     int *type = atom->type;
     for (int i = first; i < last; i++) {
@@ -760,7 +780,10 @@ void PairSPHAdami::unpack_reverse_comm(int n, int *list, double *buf)
 {
   int m = 0;
   if (comm_stage == COMM_DENSITY) {
-    for (int k = 0; k < n; k++) ndens[list[k]] += buf[m++];
+    for (int k = 0; k < n; k++) {
+      ndens[list[k]] += buf[m++];
+      nsolid[list[k]] += buf[m++];
+    }
   } else {
     int *type = atom->type;
     for (int k = 0; k < n; k++) {
@@ -793,6 +816,13 @@ void *PairSPHAdami::extract_peratom(const char *name, int &ncol)
 {
   ncol = 0;
   if (strcmp(name, "number_density") == 0) return (void *) ndens;
+  if (strcmp(name, "solid_fraction") == 0) {
+    // sum of W over the solid neighbours / sum over all (self included): above 1/2 a
+    // particle sits inside a wall or a body (at a flat wall's surface it is 1/2)
+    if (!solid_fraction) return nullptr;
+    for (int i = 0; i < atom->nlocal; i++) solid_fraction[i] = nsolid[i] / ndens[i];
+    return (void *) solid_fraction;
+  }
   if (strcmp(name, "pressure") == 0) return (void *) press;
   if (strcmp(name, "density") == 0) {
     if (!density) return nullptr;
@@ -811,7 +841,7 @@ void *PairSPHAdami::extract_peratom(const char *name, int &ncol)
 double PairSPHAdami::memory_usage()
 {
   double bytes = Pair::memory_usage();
-  bytes += (double) nmax * (5 + 3 + NSUM) * sizeof(double);
+  bytes += (double) nmax * (7 + 3 + NSUM) * sizeof(double);
   bytes += (double) sf_pairs.capacity() * sizeof(SolidFluidPair);
   return bytes;
 }

@@ -77,6 +77,8 @@ class PairSPHAdami : public Pair {
   double **vel;       // fluid: velocity; solid: Adami fictitious velocity v*
   double **adami;     // solid sums (see NSUM in the .cpp)
   double *density;    // rho_i = m_i n_i, filled on request for output
+  double *nsolid;     // sum of W over solid neighbours (self included for solid atoms)
+  double *solid_fraction;    // nsolid / ndens, filled on request for output
 
   // solid-fluid pairs found in the density pass, reused for the Adami sums
   struct SolidFluidPair {

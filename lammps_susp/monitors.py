@@ -8,8 +8,9 @@ is not finite or exceeds its limit. The limits, with reasons:
 * largest density deviation |rho/rho0 - 1| of the fluid: 0.1 (the sound speed is chosen for
   0.01; at ten times that the flow is no longer quasi-incompressible);
 * largest fluid speed over the speed of sound: 0.5 (density variation ~ Ma^2 = 25 %);
-* fluid particles past a wall's surface (z < 0 or z > height): any;
-* fluid particles within half a lattice spacing of a body particle (inside the body): any;
+* fluid particles inside a wall or a body: any; inside means a solid fraction above 1/2,
+  the share of the particle's kernel sum from solid neighbours (1/2 at a flat wall's
+  surface; fluid sweeping past a turning lattice body reaches ~0.4);
 * particles of two bodies within half their spacing (overlapping bodies): any.
 """
 
@@ -30,16 +31,12 @@ def monitors(plan: Plan) -> list[dict]:
          "what": "largest |rho/rho0 - 1| of the fluid"},
         {"name": "speed", "variable": "monitor_mach", "limit": MACH_LIMIT,
          "what": "largest fluid speed over the speed of sound"},
-        {"name": "fluid in a wall", "variable": "monitor_in_wall", "limit": 0.0,
-         "what": "fluid particles past a wall's surface"},
+        {"name": "fluid in a solid", "variable": "monitor_in_solid", "limit": 0.0,
+         "what": "fluid particles inside a wall or a body (solid fraction above 1/2)"},
     ]
     if plan.geometry.bodies:
-        items += [
-            {"name": "fluid in a body", "variable": "monitor_in_body", "limit": 0.0,
-             "what": "fluid particles within half a lattice spacing of a body particle"},
-            {"name": "overlapping bodies", "variable": "monitor_overlap", "limit": 0.0,
-             "what": "particles of two bodies within half their spacing"},
-        ]
+        items.append({"name": "overlapping bodies", "variable": "monitor_overlap",
+                      "limit": 0.0, "what": "particles of two bodies within half their spacing"})
     return items
 
 

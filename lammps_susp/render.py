@@ -143,7 +143,6 @@ def context(plan: Plan) -> dict:
         "contact": _contact(plan, btypes),
         "dump_extra": "mol " if geo.bodies else "",
         "thermo_extra": "v_monitor_overlap " if geo.bodies else "",
-        "body_contact": 0.5 * geo.spacing,
         "body_overlap": overlap_distance(plan) if geo.bodies else None,
         "output_every": num.output_every,
         "n_steps": num.n_steps,

@@ -104,7 +104,7 @@ pair_coeff * *
 pair_coeff {FLUID2} {FLUID2} viscosity {PARAMS['mu2']}
 comm_modify vel yes
 neighbor {0.3 * PARAMS['dx']} bin
-fix fields all pair 1 sph/adami number_density 0 pressure 0
+fix fields all pair 1 sph/adami number_density 0 pressure 0 solid_fraction 0
 run 0 post no
 """)
 
@@ -119,7 +119,7 @@ def lammps_fields(lmp):
     f = lmp.numpy.extract_atom("f")[:nlocal][order]
     fields = lmp.numpy.extract_fix("fields", LMP_STYLE_ATOM, LMP_TYPE_ARRAY)[:nlocal][order]
     return {"id": ids[order], "f": np.array(f), "n": np.array(fields[:, 0]),
-            "p": np.array(fields[:, 1])}
+            "p": np.array(fields[:, 1]), "solid_fraction": np.array(fields[:, 2])}
 
 
 def reference_fields(config):
@@ -139,6 +139,7 @@ def reference_fields(config):
     n = W.sum(axis=1)
     rho = m * n
     solid = types == SOLID
+    solid_fraction = W[:, solid].sum(axis=1) / n
     press = p["rho0"] * p["c"] ** 2 / 7.0 * ((rho / p["rho0"]) ** 7 - 1.0) + p["p0"]
 
     # Adami: sums of solid s over fluid f
@@ -180,7 +181,7 @@ def reference_fields(config):
         dW_b = np.where(same, dw(safe_r, R), 0.0)
         fv_b = (inv_n2[:, None] + inv_n2[None, :]) * p["mu"]
         F += np.einsum("ij,ijk->ik", fv_b * dW_b / safe_r, v[:, None, :] - v[None, :, :])
-    return {"f": F, "n": n, "p": P}
+    return {"f": F, "n": n, "p": P, "solid_fraction": solid_fraction}
 
 
 def main(argv):

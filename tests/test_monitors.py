@@ -49,4 +49,4 @@ def test_stopped_run_exits_1_with_one_line(tmp_path):
 
 def test_monitors_of_a_scene():
     names = [m["name"] for m in monitors(prepare(scene_from_dict(modified("run.dt", 1e-4))))]
-    assert names == ["non-finite values", "density deviation", "speed", "fluid in a wall"]
+    assert names == ["non-finite values", "density deviation", "speed", "fluid in a solid"]

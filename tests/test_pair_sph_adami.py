@@ -46,6 +46,16 @@ def test_forces_match_the_formulas_computed_in_python(new_lammps, config, refere
     assert _rel(fields["n"], reference["n"]) < 1e-12
     assert _rel(fields["p"], reference["p"]) < 1e-12
     assert _rel(fields["f"], reference["f"]) < 1e-10
+    assert _rel(fields["solid_fraction"], reference["solid_fraction"]) < 1e-12
+
+
+def test_solid_fraction_marks_the_inside_of_solids(new_lammps, config):
+    """1 deep inside a wall, about 1/2 at a wall's surface, below 1/2 in the fluid."""
+    fields = _compute(new_lammps, config)
+    z = config["x"][:, 2]
+    fluid = config["type"] != sph_cases.SOLID
+    assert np.allclose(fields["solid_fraction"][z < -0.003], 1.0)
+    assert 0.0 < fields["solid_fraction"][fluid].max() < 0.5
 
 
 def test_a_few_forces_by_hand(new_lammps, config, reference):
