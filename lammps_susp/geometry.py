@@ -169,12 +169,81 @@ def build_geometry(scene: Scene) -> Geometry:
         height=d.height,
         lattice_number_density=lattice_number_density(dx, support),
     )
-    if not scene.bodies:
+    if not scene.bodies and not scene.populations:
         return geo
     bodies = tuple(_body_particles(body, geo, scene.source) for body in scene.bodies)
     _check_clearances(bodies, geo, scene.source)
+    if scene.populations:
+        bodies = _place_populations(scene, geo, bodies)
     removed = _removed_fluid_sites(bodies, geo)
     return Geometry(**{**geo.__dict__, "bodies": bodies, "n_fluid_removed": len(removed)})
+
+
+def random_quaternion(rng) -> tuple:
+    """Uniformly distributed rotation (Shoemake 1992), as (w, x, y, z)."""
+    u1, u2, u3 = rng.random(3)
+    a, b = np.sqrt(1.0 - u1), np.sqrt(u1)
+    return (float(a * np.sin(2 * np.pi * u2)), float(a * np.cos(2 * np.pi * u2)),
+            float(b * np.sin(2 * np.pi * u3)), float(b * np.cos(2 * np.pi * u3)))
+
+
+def _place_populations(scene: Scene, geo: Geometry, placed: tuple) -> tuple:
+    """Add the [[random_bodies]]: sizes, orientations and centres drawn from one seeded
+    generator, each centre tried until the body keeps MIN_GAP from the walls and all bodies
+    placed before it (the same clearance as for listed bodies)."""
+    from dataclasses import replace
+
+    from .scene import Body, _half_axes
+
+    rng = np.random.default_rng(scene.placement.seed)
+    dx = geo.spacing
+    gap_volume = geo.lx * geo.ly * geo.height
+    bodies = list(placed)
+    index = len(placed)
+    for pop in scene.populations:
+        volume, n = 0.0, 0
+        while (n < pop.count) if pop.count is not None else (volume < pop.volume_fraction * gap_volume):
+            values = {k: spec.sample(rng) for k, spec in pop.sizes.items()}
+            half = (tuple(values[k] for k in "abc") if pop.shape == "points"
+                    else _half_axes(pop.shape, values))
+            q = pop.orientation if pop.orientation is not None else random_quaternion(rng)
+            index += 1
+            template = Body(index=index, shape=pop.shape, half_axes=half, center=(0.0, 0.0, 0.0),
+                            orientation=q, density=pop.density, points=pop.points,
+                            points_file=pop.points_file)
+            reach = max(half) + 1.5 * dx
+            if 2.0 * reach >= geo.height:
+                raise SceneError(f"{scene.source}: {pop.label}: a body of half-axes "
+                                 f"{', '.join(f'{h:.4g}' for h in half)} m does not fit in the "
+                                 f"channel of height {geo.height:.4g} m")
+            for attempt in range(scene.placement.max_attempts):
+                centre = (float(rng.uniform(0.0, geo.lx)), float(rng.uniform(0.0, geo.ly)),
+                          float(rng.uniform(reach, geo.height - reach)))
+                candidate = _body_particles(replace(template, center=centre), geo, scene.source)
+                if _clear(candidate, bodies, geo):
+                    break
+            else:
+                raise SceneError(
+                    f"{scene.source}: {pop.label}: could not place body {n + 1} of this "
+                    f"population ({index} in all) within {scene.placement.max_attempts} random "
+                    "tries without coming closer than one lattice spacing to a wall or another "
+                    "body: ask for fewer or smaller bodies, or raise [placement] max_attempts")
+            bodies.append(candidate)
+            volume += 4.0 / 3.0 * np.pi * half[0] * half[1] * half[2]
+            n += 1
+    return tuple(bodies)
+
+
+def _clear(candidate, bodies, geo: Geometry) -> bool:
+    """Whether a body keeps MIN_GAP from the walls and from every body in ``bodies``."""
+    dx = geo.spacing
+    need = MIN_GAP * dx * (1 - 1e-9)
+    z = candidate.unwrapped[:, 2]
+    if z.min() - 0.5 * dx < need or geo.height - z.max() - 0.5 * dx < need:
+        return False
+    lengths = np.array([geo.lx, geo.ly, np.inf])
+    return all(_min_distance(candidate.unwrapped, b.unwrapped, lengths) - dx >= need
+               for b in bodies)
 
 
 def _body_particles(body: Body, geo: Geometry, source: str) -> BodyGeometry:

@@ -109,6 +109,58 @@ class Body:
 
 
 @dataclass(frozen=True)
+class SizeSpec:
+    """A half-axis: a fixed value, or a distribution to draw each body's from [m]."""
+
+    kind: str  #: fixed, uniform or normal
+    p1: float  #: the value; the minimum; the mean
+    p2: float = 0.0  #: -; the maximum; the standard deviation (truncated at 3 of them)
+
+    @property
+    def smallest(self) -> float:
+        return {"fixed": self.p1, "uniform": self.p1, "normal": self.p1 - 3.0 * self.p2}[self.kind]
+
+    @property
+    def mean(self) -> float:
+        return {"fixed": self.p1, "uniform": 0.5 * (self.p1 + self.p2), "normal": self.p1}[self.kind]
+
+    def sample(self, rng) -> float:
+        if self.kind == "fixed":
+            return self.p1
+        if self.kind == "uniform":
+            return float(rng.uniform(self.p1, self.p2))
+        while True:  # normal, truncated at 3 standard deviations
+            x = float(rng.normal(self.p1, self.p2))
+            if abs(x - self.p1) <= 3.0 * self.p2:
+                return x
+
+
+@dataclass(frozen=True, eq=False)
+class Population:
+    """Bodies of one shape and size distribution placed at random (``[[random_bodies]]``)."""
+
+    index: int
+    shape: str
+    sizes: dict  #: radius, or a, b (spheroid), or a, b, c (ellipsoid): SizeSpec each
+    count: int | None = None  #: number of bodies, or
+    volume_fraction: float | None = None  #: of the fluid gap lx ly H, reached or just passed
+    orientation: Quaternion | None = None  #: None: uniformly random
+    density: float | None = None
+    points: Any = None
+    points_file: str | None = None
+
+    @property
+    def label(self) -> str:
+        return f"[[random_bodies]] #{self.index}"
+
+
+@dataclass(frozen=True)
+class Placement:
+    seed: int = 0  #: seed of the random placement (numpy default_rng)
+    max_attempts: int = 2000  #: tries per body before giving up
+
+
+@dataclass(frozen=True)
 class Contact:
     """Exponential repulsion between bodies (pair style repulsion/exp); None: defaults."""
 
@@ -126,6 +178,8 @@ class Scene:
     body_force: Vector = (0.0, 0.0, 0.0)  #: acceleration g on fluid (and bodies) [m/s^2]
     run: RunSettings = field(default_factory=lambda: RunSettings(end_time=1.0))
     bodies: tuple[Body, ...] = ()
+    populations: tuple[Population, ...] = ()  #: random bodies, placed by the geometry
+    placement: Placement = field(default_factory=Placement)
     contact: Contact = field(default_factory=Contact)
     initial_velocity: str = "rest"  #: fluid at rest, or "couette": the steady wall profile
     source: str = "<scene>"  #: where the scene came from (file path)
@@ -209,7 +263,8 @@ class _Table:
             self.fail(f"{self.label} unknown key '{unknown[0]}' (allowed: {allowed})")
 
 
-_TABLES = ("scene", "domain", "fluid", "walls", "body_force", "run", "bodies", "contact")
+_TABLES = ("scene", "domain", "fluid", "walls", "body_force", "run", "bodies", "random_bodies",
+           "placement", "contact")
 INITIAL_VELOCITIES = ("rest", "couette")
 
 
@@ -256,10 +311,13 @@ def scene_from_dict(data: dict, source: str = "<scene>") -> Scene:
 
     run = _read_run(_Table(data["run"], "run", source))
     bodies = _read_bodies(data.get("bodies", []), domain, source)
+    populations = _read_populations(data.get("random_bodies", []), domain, source)
+    placement = _read_placement(_Table(data.get("placement", {}), "placement", source))
     contact = _read_contact(_Table(data.get("contact", {}), "contact", source))
     initial = fluid_initial
     return Scene(name=name, domain=domain, fluid=fluid, walls=walls, body_force=body_force,
-                 run=run, bodies=bodies, contact=contact, initial_velocity=initial,
+                 run=run, bodies=bodies, populations=populations, placement=placement,
+                 contact=contact, initial_velocity=initial,
                  source=source)
 
 
@@ -351,10 +409,6 @@ def _read_initial_velocity(t: _Table) -> str:
 
 # ---------------------------------------------------------------------------- bodies
 
-_SHAPE_KEYS = {"sphere": ("radius",), "spheroid": ("a", "b"), "ellipsoid": ("a", "b", "c"),
-               "points": ("file",)}
-
-
 def _read_bodies(entries: Any, domain: Domain, source: str) -> tuple[Body, ...]:
     if isinstance(entries, dict):
         raise SceneError(f"{source}: bodies must be an array of tables: write [[bodies]]")
@@ -363,40 +417,135 @@ def _read_bodies(entries: Any, domain: Domain, source: str) -> tuple[Body, ...]:
     return tuple(_read_body(entry, k + 1, domain, source) for k, entry in enumerate(entries))
 
 
-def _read_body(data: Any, index: int, domain: Domain, source: str) -> Body:
-    t = _Table(data, "bodies", source, label=f"[[bodies]] #{index}")
+_SIZE_KEYS = {"sphere": ("radius",), "spheroid": ("a", "b"), "ellipsoid": ("a", "b", "c")}
+
+
+def _read_shape(t: _Table, distributions: bool):
+    """shape, half-axis specs (SizeSpec per key), points and their file."""
     shape = t._get("shape", True, f"one of {', '.join(SHAPES)}")
     if shape not in SHAPES:
         t._bad("shape", shape, f"unknown shape (allowed: {', '.join(SHAPES)})")
-    points = points_file = None
-    if shape == "sphere":
-        r = t.real("radius", "sphere radius, m")
-        half_axes = (r, r, r)
-    elif shape == "spheroid":
-        a = t.real("a", "half-axis along the symmetry axis, m")
-        b = t.real("b", "equatorial half-axis, m")
-        half_axes = (a, b, b)
-    elif shape == "ellipsoid":
-        half_axes = tuple(t.real(k, f"half-axis along the body's {axis}, m")
-                          for k, axis in zip("abc", "xyz"))
+    what = {"radius": "sphere radius, m", "a": "half-axis along the body's x (symmetry axis), m",
+            "b": "half-axis along the body's y (equatorial), m",
+            "c": "half-axis along the body's z, m"}
+    if shape == "points":
+        name = t.string("file", "CSV or NPY file of body-frame coordinates, m")
+        points = _read_points(t, name)
+        half = 0.5 * (points.max(axis=0) - points.min(axis=0))
+        return shape, {k: SizeSpec("fixed", float(v)) for k, v in zip("abc", half)}, points, name
+    sizes = {}
+    for key in _SIZE_KEYS[shape]:
+        value = t.data.get(key)
+        if distributions and isinstance(value, dict):
+            t.used.add(key)
+            sizes[key] = _read_distribution(t, key, value, what[key])
+        else:
+            sizes[key] = SizeSpec("fixed", t.real(key, what[key]))
+    return shape, sizes, None, None
+
+
+def _read_distribution(t: _Table, key: str, value: dict, what: str) -> SizeSpec:
+    d = _Table(value, t.table, t.source, label=f"{t.label} {key}")
+    kind = d._get("distribution", True, "uniform or normal")
+    if kind == "uniform":
+        lo, hi = d.real("min", what), d.real("max", what)
+        if hi <= lo:
+            d.fail(f"{d.label}: max = {hi!r} must exceed min = {lo!r}")
+        spec = SizeSpec("uniform", lo, hi)
+    elif kind == "normal":
+        mean, std = d.real("mean", what), d.real("std", what, positive=False)
+        if std < 0.0 or mean - 3.0 * std <= 0.0:
+            d.fail(f"{d.label}: std = {std!r} must be >= 0 and leave mean - 3 std > 0 (the "
+                   "distribution is truncated at 3 standard deviations)")
+        spec = SizeSpec("normal", mean, std)
     else:
-        points_file = t.string("file", "CSV or NPY file of body-frame coordinates, m")
-        points = _read_points(t, points_file)
-        half_axes = tuple(0.5 * (points.max(axis=0) - points.min(axis=0)))
+        d._bad("distribution", kind, "must be uniform or normal")
+    d.finish()
+    return spec
+
+
+def _half_axes(shape: str, values: dict) -> Vector:
+    if shape == "sphere":
+        return (values["radius"],) * 3
+    if shape == "spheroid":
+        return (values["a"], values["b"], values["b"])
+    return (values["a"], values["b"], values["c"])
+
+
+def _check_thickness(t: _Table, shape: str, thinnest_half_axis: float, dx: float,
+                     what: str = "") -> None:
+    thinnest = 2.0 * thinnest_half_axis + (dx if shape == "points" else 0.0)
+    if thinnest < 2.0 * dx * (1.0 - 1e-12):
+        kind = "extent" if shape == "points" else "axis"
+        t.fail(f"{t.label} is too thin to resolve: its thinnest {kind}{what} is {thinnest:.4g} "
+               f"m, less than two lattice spacings (2 dx = {2 * dx:.4g} m)")
+
+
+def _read_body(data: Any, index: int, domain: Domain, source: str) -> Body:
+    t = _Table(data, "bodies", source, label=f"[[bodies]] #{index}")
+    shape, sizes, points, points_file = _read_shape(t, distributions=False)
+    half_axes = _half_axes(shape, {k: v.p1 for k, v in sizes.items()}) if shape != "points" \
+        else tuple(sizes[k].p1 for k in "abc")
     center = t.vector("center", "centre of the body [x, y, z], m; z from the bottom wall")
     orientation = _read_orientation(t)
     density = t.real("density", "body density, kg/m^3", required=False)
     t.finish()
-
-    dx = domain.spacing
-    thinnest = 2.0 * min(half_axes) + (dx if shape == "points" else 0.0)
-    if thinnest < 2.0 * dx * (1.0 - 1e-12):
-        what = "extent" if shape == "points" else "axis"
-        t.fail(f"{t.label} is too thin to resolve: its thinnest {what} is {thinnest:.4g} m, "
-               f"less than two lattice spacings (2 dx = {2 * dx:.4g} m)")
+    _check_thickness(t, shape, min(half_axes), domain.spacing)
     return Body(index=index, shape=shape, half_axes=half_axes, center=center,
                 orientation=orientation, density=density, points=points,
                 points_file=points_file)
+
+
+def _read_populations(entries: Any, domain: Domain, source: str) -> tuple[Population, ...]:
+    if isinstance(entries, dict) or not isinstance(entries, list):
+        raise SceneError(f"{source}: random_bodies must be an array of tables: write "
+                         "[[random_bodies]]")
+    return tuple(_read_population(e, k + 1, domain, source) for k, e in enumerate(entries))
+
+
+def _read_population(data: Any, index: int, domain: Domain, source: str) -> Population:
+    t = _Table(data, "random_bodies", source, label=f"[[random_bodies]] #{index}")
+    shape, sizes, points, points_file = _read_shape(t, distributions=True)
+    if t.has("count") == t.has("volume_fraction"):
+        t.fail(f"{t.label} give either count or volume_fraction")
+    count = fraction = None
+    if t.has("count"):
+        count = t.integer("count", "number of bodies", minimum=1, reason="at least one body")
+    else:
+        fraction = t.real("volume_fraction", "solid volume fraction of the fluid gap")
+        if fraction >= 0.5:
+            t._bad("volume_fraction", fraction, "must be below 0.5 (random placement of "
+                   "separated bodies cannot reach denser packings)")
+    orientation = None
+    value = t._get("orientation", False, "random or fixed")
+    if value not in (None, "random", "fixed"):
+        t._bad("orientation", value, "must be random or fixed (with theta/phi or quaternion)")
+    if value == "fixed":
+        orientation = _read_orientation(t)
+    else:
+        t.used.update({"theta", "phi", "quaternion"})
+        for key in ("theta", "phi", "quaternion"):
+            if key in t.data:
+                t.fail(f"{t.label} {key} needs orientation = \"fixed\"")
+    density = t.real("density", "body density, kg/m^3", required=False)
+    t.finish()
+    smallest = min(spec.smallest for spec in sizes.values())
+    _check_thickness(t, shape, smallest, domain.spacing, " (smallest drawn)")
+    return Population(index=index, shape=shape, sizes=sizes, count=count,
+                      volume_fraction=fraction, orientation=orientation, density=density,
+                      points=points, points_file=points_file)
+
+
+def _read_placement(t: _Table) -> Placement:
+    value = t._get("seed", False, "seed of the random placement")
+    if value is not None and (isinstance(value, bool) or not isinstance(value, int) or value < 0):
+        t._bad("seed", value, "must be a whole number >= 0")
+    attempts = t._get("max_attempts", False, "tries per body")
+    if attempts is not None and (isinstance(attempts, bool) or not isinstance(attempts, int)
+                                 or attempts < 1):
+        t._bad("max_attempts", attempts, "must be a whole number >= 1")
+    t.finish()
+    return Placement(seed=value or 0, max_attempts=attempts or Placement.max_attempts)
 
 
 def _read_points(t: _Table, name: str):
