@@ -31,6 +31,10 @@ EPILOG = {
   lammps-susp check examples/jeffery-c.toml           time step, Mach, Re, resolution, run time
   lammps-susp check scene.toml --np 4 --json
 """,
+    "study": """examples:
+  lammps-susp study examples/jeffery-c-quick.toml --resolutions 15,20,25 -o out/study
+  lammps-susp study scene.toml --resolutions 20,30,40 --parallel 2     cases side by side
+""",
     "plot": """examples:
   lammps-susp plot out/couette            profile, streamlines (+ bodies' figures), VTK series
   lammps-susp plot out/couette --no-vtk
@@ -77,6 +81,26 @@ def build_parser() -> argparse.ArgumentParser:
                    help="continue an interrupted run in the output folder from its newest "
                         "restart file")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--resolution", type=_positive_int,
+                   help="particles across the height, instead of the scene's")
+
+    p = sub.add_parser("study", help="run a scene at several resolutions: error vs run time",
+                       epilog=EPILOG["study"],
+                       formatter_class=argparse.RawDescriptionHelpFormatter,
+                       description="Run a scene at several resolutions and compare each run "
+                                   "with its exact solution (a spheroid's Jeffery period, or "
+                                   "the channel's start-up profile): study.csv, study.json with "
+                                   "the observed order of convergence, and log-log plots.")
+    p.add_argument("scene", help="scene file")
+    p.add_argument("--resolutions", required=True, type=_resolutions,
+                   help="comma-separated particles across the height, e.g. 20,30,40")
+    p.add_argument("-o", "--output", help="output folder (default: a new runs/study-NAME-NNN)")
+    p.add_argument("--np", type=_positive_int, default=1, help="MPI ranks per case")
+    p.add_argument("--parallel", type=_positive_int, default=1,
+                   help="cases run side by side (default 1: one after another)")
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace the results of an earlier study in the output folder")
+    p.add_argument("--no-progress", action="store_true", help="no progress bars")
 
     p = sub.add_parser("render", help="print the LAMMPS input of a scene", epilog=EPILOG["render"],
                        formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -118,6 +142,16 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _resolutions(text: str) -> list[int]:
+    try:
+        values = [int(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be comma-separated whole numbers, got {text!r}") from None
+    if not values or any(v < 1 for v in values):
+        raise argparse.ArgumentTypeError(f"must be comma-separated whole numbers >= 1, got {text!r}")
+    return values
+
+
 def _default_output(name: str) -> Path:
     base = Path("runs")
     for k in range(1, 10000):
@@ -149,6 +183,10 @@ def _cmd_run(args) -> int:
     from .runner import run
 
     plan = prepare(args.scene or BUILTIN_SCENE)
+    if args.resolution is not None:
+        from .study import at_resolution
+
+        plan = prepare(at_resolution(plan.scene, args.resolution))
     report = assess(plan, args.np)
     require_stable(plan, report)
     for warning in report.warnings:
@@ -200,6 +238,19 @@ def _cmd_analyze(args) -> int:
     return 0
 
 
+def _cmd_study(args) -> int:
+    from .scene import load_scene
+    from .study import format_result, study
+
+    scene = load_scene(args.scene)
+    out = Path(args.output) if args.output else _default_output(f"study-{scene.name}")
+    result = study(scene, args.resolutions, out, np_per_case=args.np, parallel=args.parallel,
+                   overwrite=args.overwrite, progress=not args.no_progress)
+    print(format_result(result))
+    print(f"-> {out / 'study.csv'}")
+    return 0
+
+
 def _cmd_plot(args) -> int:
     from .figures import plot_all
 
@@ -234,7 +285,8 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 2
     handler = {"run": _cmd_run, "render": _cmd_render, "info": _cmd_info,
-               "analyze": _cmd_analyze, "check": _cmd_check, "plot": _cmd_plot}[args.command]
+               "analyze": _cmd_analyze, "check": _cmd_check, "plot": _cmd_plot,
+               "study": _cmd_study}[args.command]
     try:
         return handler(args)
     except (SceneError, OutputExistsError) as err:

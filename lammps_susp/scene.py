@@ -20,6 +20,7 @@ Tables and keys (units in brackets; defaults and their reasons in the README):
 
 from __future__ import annotations
 
+import copy
 import math
 import sys
 from dataclasses import dataclass, field
@@ -183,6 +184,15 @@ class Scene:
     contact: Contact = field(default_factory=Contact)
     initial_velocity: str = "rest"  #: fluid at rest, or "couette": the steady wall profile
     source: str = "<scene>"  #: where the scene came from (file path)
+    data: dict = field(default_factory=dict, compare=False, repr=False)  #: as read (TOML)
+
+    def with_resolution(self, resolution: int, name: str | None = None) -> "Scene":
+        """The same scene at another resolution, validated anew (bodies may get too thin)."""
+        data = copy.deepcopy(self.data)
+        data["domain"]["resolution"] = resolution
+        if name is not None:
+            data["scene"]["name"] = name
+        return scene_from_dict(data, source=self.source)
 
 
 # ---------------------------------------------------------------------------- reading
@@ -318,7 +328,7 @@ def scene_from_dict(data: dict, source: str = "<scene>") -> Scene:
     return Scene(name=name, domain=domain, fluid=fluid, walls=walls, body_force=body_force,
                  run=run, bodies=bodies, populations=populations, placement=placement,
                  contact=contact, initial_velocity=initial,
-                 source=source)
+                 source=source, data=copy.deepcopy(data))
 
 
 def _read_domain(t: _Table) -> Domain:
