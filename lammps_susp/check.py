@@ -14,7 +14,13 @@ variation, and the steps and run time. Settings that cannot be stable are refuse
 * background pressure below the hydrostatic head rho |g_z| H: warned, pressure may turn
   negative near the top wall (tensile instability);
 * channel Reynolds number > 1000: warned, beyond what the paper shows to work;
-* estimated run time above a day: warned.
+* estimated run time above a day: warned;
+* contact energy: the repulsion's energy at the smallest starting gap between two bodies,
+  given to the lightest pair as kinetic energy, would move them at v_c; refused when
+  v_c > 0.5 c (the speed monitor would stop the run), warned when v_c/c > 3 %;
+* bodies started towards each other less than 3 lattice spacings apart: warned when c is
+  below the speed at which the lubrication pressure 3 mu a v/(2 dx^2) of the squeezed fluid
+  keeps its density within 1 %.
 """
 
 from __future__ import annotations
@@ -71,10 +77,12 @@ def assess(plan: Plan, n_ranks: int = 1) -> Report:
     rep.add("Mach number", f"{mach:.3g} (U = {num.reference_velocity:.4g} m/s)", "mach", mach)
 
     g = scene.body_force
-    delta = max(num.reference_velocity**2, math.hypot(*g) * geo.height,
-                nu * num.reference_velocity / geo.height) / num.sound_speed**2
-    rep.add("density variation", f"about {100 * delta:.3g} % (max(U^2, |g| H, nu U/H)/c^2)",
-            "density_variation", delta)
+    v_start = max((math.hypot(*bg.body.velocity) for bg in geo.bodies), default=0.0)
+    delta = max(max(num.reference_velocity**2, math.hypot(*g) * geo.height,
+                    nu * num.reference_velocity / geo.height) / num.sound_speed**2,
+                v_start / num.sound_speed)
+    rep.add("density variation", f"about {100 * delta:.3g} % (max(U^2, |g| H, nu U/H)/c^2, "
+            "v_start/c)", "density_variation", delta)
 
     reynolds = num.reference_velocity * geo.height / nu
     rep.add("Reynolds number", f"{reynolds:.4g} (U H/nu)", "reynolds", reynolds)
@@ -115,7 +123,58 @@ def assess(plan: Plan, n_ranks: int = 1) -> Report:
         rep.warnings.append(f"Reynolds number {reynolds:.4g} > 1000, beyond what the paper shows")
     if seconds > 86400.0:
         rep.warnings.append(f"the run takes about {_duration(seconds)}")
+    if len(geo.bodies) >= 2:
+        _contact_checks(plan, rep)
     return rep
+
+
+def _contact_checks(plan: Plan, rep: Report) -> None:
+    import numpy as np
+
+    from .geometry import _min_distance
+
+    geo, num, scene = plan.geometry, plan.numerics, plan.scene
+    dx, c = geo.spacing, num.sound_speed
+    lengths = np.array([geo.lx, geo.ly, np.inf])
+    masses = [m * bg.n_particles for m, bg in zip(num.body_mass, geo.bodies)]
+    nearest, pair = np.inf, None
+    for i, a in enumerate(geo.bodies):
+        for j in range(i + 1, len(geo.bodies)):
+            b = geo.bodies[j]
+            gap = _min_distance(a.unwrapped, b.unwrapped, lengths) - dx  # particle-level s
+            if gap < nearest:
+                nearest, pair = gap, (i, j)
+            va, vb = np.asarray(a.body.velocity), np.asarray(b.body.velocity)
+            towards = b.center_of_mass - a.center_of_mass
+            approach = float(np.dot(va - vb, towards) / np.linalg.norm(towards))
+            if approach > 0.0 and gap < 3.0 * dx:
+                radius = max(max(a.body.half_axes), max(b.body.half_axes))
+                c_lub = np.sqrt(3.0 * num.viscosity * radius * approach
+                                / (2.0 * dx * dx * num.rest_density * 0.01))
+                if c < c_lub:
+                    rep.warnings.append(
+                        f"{a.body.label} and {b.body.label} start {gap / dx:.2g} dx apart and "
+                        f"approach at {approach:.3g} m/s: the fluid squeezed between them needs "
+                        f"c >= {c_lub:.3g} m/s to stay within 1 % density (c = {c:.3g} m/s)")
+    contact = num.contact
+    if contact is None or pair is None:
+        return
+    s = max(nearest, 0.01 / contact.tau)
+    energy = -contact.f0 * np.log1p(-np.exp(-contact.tau * s))
+    m_red = masses[pair[0]] * masses[pair[1]] / (masses[pair[0]] + masses[pair[1]])
+    v_c = float(np.sqrt(2.0 * energy / m_red))
+    rep.add("contact", f"F0 = {contact.f0:.4g} N m, tau = {contact.tau:.4g} 1/m ({contact.reason})"
+            f"; closest bodies {nearest / dx:.3g} dx apart (particle gap): contact speed "
+            f"{v_c:.3g} m/s", "contact_speed", v_c)
+    a, b = (geo.bodies[k].body.label for k in pair)
+    if v_c > 0.5 * c:
+        rep.refusals.append(
+            f"the contact energy between {a} and {b} at their starting gap would move them at "
+            f"{v_c:.3g} m/s, more than 0.5 c = {0.5 * c:.3g} m/s: lower [contact] f0 or start "
+            "them further apart")
+    elif v_c > 0.03 * c:
+        rep.warnings.append(f"the contact energy between {a} and {b} at their starting gap "
+                            f"would move them at {v_c:.3g} m/s = {100 * v_c / c:.2g} % of c")
 
 
 def require_stable(plan: Plan, report: Report) -> None:

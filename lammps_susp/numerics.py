@@ -6,7 +6,9 @@ Defaults, each with its reason (model.md; Morris et al. 1997; the authors' HOOMD
   summed density is exactly ``rho0`` at rest (``m = rho0 dx^3`` would make it 0.09 % high);
 * speed of sound ``c^2 = max(U^2, |g| H, nu U / H) / delta`` with ``delta = 0.01``: density
   varies by about ``delta`` (1 %); ``U`` is the largest expected velocity: the fastest wall
-  plus the Poiseuille centre-line speed ``|g_parallel| H^2 / (8 nu)`` of the body force;
+  (or body's start) plus the Poiseuille centre-line speed ``|g_parallel| H^2 / (8 nu)`` of
+  the body force; a body given a start velocity v compresses the fluid by v/c like a
+  piston, so then also ``c >= v/delta``;
 * background pressure ``p0 = 0.05 rho0 c^2``: five times the pressure fluctuation
   ``delta rho0 c^2``, so pressure stays positive; between 0 and ``0.25 rho0 c^2`` it changes
   nothing measurable (model.md);
@@ -92,12 +94,14 @@ class ContactParameters:
 
 
 def reference_velocity(scene: Scene) -> float:
-    """Largest expected flow speed: fastest wall plus the body force's Poiseuille peak."""
+    """Largest expected flow speed: fastest wall (or body's start) plus the body force's
+    Poiseuille peak."""
     nu = scene.fluid.viscosity / scene.fluid.density
     g = scene.body_force
     g_parallel = math.hypot(g[0], g[1])
     wall = max(math.hypot(*scene.walls.top), math.hypot(*scene.walls.bottom))
-    return wall + g_parallel * scene.domain.height**2 / (8.0 * nu)
+    bodies = max((math.hypot(*b.velocity) for b in scene.bodies), default=0.0)
+    return max(wall, bodies) + g_parallel * scene.domain.height**2 / (8.0 * nu)
 
 
 def sound_speed(scene: Scene) -> tuple[float, str]:
@@ -108,10 +112,13 @@ def sound_speed(scene: Scene) -> tuple[float, str]:
     nu = scene.fluid.viscosity / scene.fluid.density
     height = scene.domain.height
     g = math.hypot(*scene.body_force)
+    v_start = max((math.hypot(*b.velocity) for b in scene.bodies), default=0.0)
     candidates = {
         "velocity (U^2/delta)": u * u / DENSITY_VARIATION,
         "body force (|g| H/delta)": g * height / DENSITY_VARIATION,
         "viscosity (nu U/(H delta))": nu * u / (height * DENSITY_VARIATION),
+        # a body started at speed v pushes the fluid like a piston: it compresses it by v/c
+        "body start ((v/delta)^2)": (v_start / DENSITY_VARIATION) ** 2,
     }
     reason = max(candidates, key=candidates.get)
     if candidates[reason] <= 0.0:

@@ -77,6 +77,7 @@ def _bodies(plan: Plan, types: list[int]) -> list[dict]:
             else:
                 images.append({"first": first + k, "last": first + k, "image": image})
         out.append({"index": bg.body.index, "shape": bg.body.shape, "n": n, "type": t,
+                    "velocity": list(bg.body.velocity) if any(bg.body.velocity) else None,
                     "first_id": first, "last_id": first + n - 1,
                     "positions": bg.positions.tolist(), "images": images,
                     "overlap_cutoff": bg.overlap_cutoff})

@@ -69,6 +69,7 @@ def job_description(plan: Plan) -> dict:
             "half_axes": list(bg.body.half_axes), "center": list(bg.body.center),
             "orientation": list(bg.body.orientation),
             "density": bg.body.density or scene.fluid.density,
+            "velocity": list(bg.body.velocity),
             "points_file": bg.body.points_file, "n_particles": bg.n_particles,
             "particle_mass": mass, "mass": mass * bg.n_particles,
             "volume": bg.n_particles / geo.lattice_number_density,

@@ -103,6 +103,7 @@ class Body:
     density: float | None = None  #: [kg/m^3]; None: the fluid's (neutrally buoyant)
     points: Any = None  #: points bodies: (n, 3) body-frame coordinates [m], read-only
     points_file: str | None = None
+    velocity: Vector = (0.0, 0.0, 0.0)  #: initial velocity of the centre of mass [m/s]
 
     @property
     def label(self) -> str:
@@ -499,11 +500,13 @@ def _read_body(data: Any, index: int, domain: Domain, source: str) -> Body:
     center = t.vector("center", "centre of the body [x, y, z], m; z from the bottom wall")
     orientation = _read_orientation(t)
     density = t.real("density", "body density, kg/m^3", required=False)
+    velocity = t.vector("velocity", "initial velocity of the body [vx, vy, vz], m/s",
+                        required=False, default=(0.0, 0.0, 0.0))
     t.finish()
     _check_thickness(t, shape, min(half_axes), domain.spacing)
     return Body(index=index, shape=shape, half_axes=half_axes, center=center,
                 orientation=orientation, density=density, points=points,
-                points_file=points_file)
+                points_file=points_file, velocity=velocity)
 
 
 def _read_populations(entries: Any, domain: Domain, source: str) -> tuple[Population, ...]:
