@@ -817,8 +817,8 @@ void *PairSPHAdami::extract_peratom(const char *name, int &ncol)
   ncol = 0;
   if (strcmp(name, "number_density") == 0) return (void *) ndens;
   if (strcmp(name, "solid_fraction") == 0) {
-    // sum of W over the solid neighbours / sum over all (self included): above 1/2 a
-    // particle sits inside a wall or a body (at a flat wall's surface it is 1/2)
+    // sum of W over the solid neighbours / sum over all (self included): 1/2 at a flat
+    // wall's surface, 0.63 for a particle on a site of a solid's outermost layer
     if (!solid_fraction) return nullptr;
     for (int i = 0; i < atom->nlocal; i++) solid_fraction[i] = nsolid[i] / ndens[i];
     return (void *) solid_fraction;

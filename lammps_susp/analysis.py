@@ -49,7 +49,8 @@ def particles(out: str | Path):
     out = Path(out)
     s = summary(out)
     dump = out / outputs.DUMP
-    extra = [c for c in _dump_columns(dump) if c in ("mol", "density", "pressure")]
+    extra = [c for c in _dump_columns(dump) if c in ("mol", "density", "pressure",
+                                                     "solid_fraction")]
     with warnings.catch_warnings():  # the dump has no masses: set below, not guessed
         warnings.filterwarnings("ignore", message="Guessed all Masses")
         u = mda.Universe(str(dump), format="LAMMPSDUMP", lammps_coordinate_convention="unscaled",

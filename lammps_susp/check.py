@@ -156,6 +156,21 @@ def _contact_checks(plan: Plan, rep: Report) -> None:
                         f"{a.body.label} and {b.body.label} start {gap / dx:.2g} dx apart and "
                         f"approach at {approach:.3g} m/s: the fluid squeezed between them needs "
                         f"c >= {c_lub:.3g} m/s to stay within 1 % density (c = {c:.3g} m/s)")
+    shear = abs(scene.walls.top[0] - scene.walls.bottom[0]) / geo.height
+    if shear > 0.0:
+        # bodies carried past each other by the shear, one diameter apart in z, squeeze the
+        # fluid between them at gamma_dot (2 a) when they come within a lattice spacing
+        radius = max(max(bg.body.half_axes) for bg in geo.bodies)
+        v_rel = shear * 2.0 * radius
+        c_lub = np.sqrt(3.0 * num.viscosity * radius * v_rel
+                        / (2.0 * dx * dx * num.rest_density * 0.01))
+        rep.values["sound_speed_for_gaps"] = float(c_lub)
+        if c < c_lub:
+            rep.warnings.append(
+                f"bodies passing each other in the shear (at gamma_dot 2a = {v_rel:.3g} m/s) "
+                f"squeeze the fluid between them: its density may vary by "
+                f"~{100 * 0.01 * (c_lub / c) ** 2:.2g} % when they come within a lattice "
+                f"spacing (c >= {c_lub:.3g} m/s keeps it within 1 %)")
     contact = num.contact
     if contact is None or pair is None:
         return

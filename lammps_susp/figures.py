@@ -164,7 +164,7 @@ def write_vtk(out: Path) -> Path:
         data = {"velocity": (np.ascontiguousarray(vel[:, 0]), np.ascontiguousarray(vel[:, 1]),
                              np.ascontiguousarray(vel[:, 2])),
                 "type": types, "id": ids}
-        for name in ("density", "pressure", "mol"):
+        for name in ("density", "pressure", "solid_fraction", "mol"):
             if name in ts.data:
                 data[name] = np.ascontiguousarray(ts.data[name], dtype=np.float64)
         name = f"particles_{k:04d}"

@@ -8,9 +8,10 @@ is not finite or exceeds its limit. The limits, with reasons:
 * largest density deviation |rho/rho0 - 1| of the fluid: 0.1 (the sound speed is chosen for
   0.01; at ten times that the flow is no longer quasi-incompressible);
 * largest fluid speed over the speed of sound: 0.5 (density variation ~ Ma^2 = 25 %);
-* fluid particles inside a wall or a body: any; inside means a solid fraction above 1/2,
-  the share of the particle's kernel sum from solid neighbours (1/2 at a flat wall's
-  surface; fluid sweeping past a turning lattice body reaches ~0.4);
+* fluid particles inside a wall or a body: any; inside means a solid fraction (the share of
+  the particle's kernel sum from solid neighbours) above 0.6: 0.25 next to a flat wall, 0.49
+  alone in a film one particle thick between two solids, 0.63 on a site of a solid's
+  outermost layer (fluid sweeping past a turning lattice body reaches ~0.4);
 * particles of two bodies within half their spacing (overlapping bodies): any.
 """
 
@@ -20,6 +21,11 @@ from .plan import Plan
 
 DENSITY_LIMIT = 0.1
 MACH_LIMIT = 0.5
+#: solid fraction above which a fluid particle is inside a wall or a body: on the simple cubic
+#: lattice with R = 3.4 dx a fluid particle next to a flat wall has 0.25, one alone in a film
+#: one particle thick between two solids 0.49, one that took a site of a solid's outermost
+#: layer 0.63 and one a layer deeper 0.86
+SOLID_FRACTION_LIMIT = 0.6
 
 
 def monitors(plan: Plan) -> list[dict]:
@@ -32,7 +38,8 @@ def monitors(plan: Plan) -> list[dict]:
         {"name": "speed", "variable": "monitor_mach", "limit": MACH_LIMIT,
          "what": "largest fluid speed over the speed of sound"},
         {"name": "fluid in a solid", "variable": "monitor_in_solid", "limit": 0.0,
-         "what": "fluid particles inside a wall or a body (solid fraction above 1/2)"},
+         "what": f"fluid particles inside a wall or a body (solid fraction above "
+                 f"{SOLID_FRACTION_LIMIT})"},
     ]
     if plan.geometry.bodies:
         items.append({"name": "overlapping bodies", "variable": "monitor_overlap",

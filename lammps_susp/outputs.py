@@ -4,7 +4,8 @@ Contract (documented in the README):
 
 ``input.lmp``              the LAMMPS input that ran (runs unchanged with ``lmp``)
 ``log.lammps``             LAMMPS's log
-``particles.lammpstrj``    dump: id type x y z vx vy vz density pressure, every output
+``particles.lammpstrj``    dump: id type (mol) x y z vx vy vz density pressure solid_fraction,
+                           every output
 ``profile.lammps``         LAMMPS's raw slab averages (fix ave/chunk)
 ``profile.csv``            time, z, vx: mean fluid x-velocity in slabs of one lattice spacing,
                            z from the bottom wall's fluid-side surface

@@ -13,7 +13,7 @@ from pathlib import Path
 import jinja2
 
 from . import __version__
-from .monitors import overlap_distance
+from .monitors import SOLID_FRACTION_LIMIT, overlap_distance
 from .plan import Plan
 
 TYPES = {"fluid": 1, "wall": 2}
@@ -144,6 +144,7 @@ def context(plan: Plan) -> dict:
         "contact": _contact(plan, btypes),
         "dump_extra": "mol " if geo.bodies else "",
         "thermo_extra": "v_monitor_overlap " if geo.bodies else "",
+        "solid_fraction_limit": SOLID_FRACTION_LIMIT,
         "body_overlap": overlap_distance(plan) if geo.bodies else None,
         "output_every": num.output_every,
         "n_steps": num.n_steps,

@@ -184,6 +184,7 @@ class Scene:
     placement: Placement = field(default_factory=Placement)
     contact: Contact = field(default_factory=Contact)
     initial_velocity: str = "rest"  #: fluid at rest, or "couette": the steady wall profile
+    #: (bodies then start with the profile's velocity projected on rigid motion)
     source: str = "<scene>"  #: where the scene came from (file path)
     data: dict = field(default_factory=dict, compare=False, repr=False)  #: as read (TOML)
 

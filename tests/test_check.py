@@ -67,5 +67,6 @@ def test_thin_bodies_are_warned_about_and_contact_limits_the_time_step():
     plan = prepare(scene_from_dict(data))
     report = assess(plan)
     assert any("body 1 (spheroid) is 2.4 particles across" in w for w in report.warnings)
-    assert not any("body 2" in w for w in report.warnings)
+    assert not any("body 2 (sphere) is" in w and "particles across" in w
+                   for w in report.warnings)
     assert "contact (0.2 sqrt(M/k))" in plan.numerics.dt_limits
