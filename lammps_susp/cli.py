@@ -68,11 +68,15 @@ def build_parser() -> argparse.ArgumentParser:
                      epilog="run 'lammps-susp COMMAND --help' for a command's options")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
-    p = sub.add_parser("run", help="simulate a scene", epilog=EPILOG["run"],
-                       formatter_class=argparse.RawDescriptionHelpFormatter,
-                       description="Simulate a scene file (TOML). Without a scene, runs a small "
-                                   "built-in Couette flow.")
-    p.add_argument("scene", nargs="?", help="scene file (default: built-in Couette scene)")
+    def command(name: str, summary: str, description: str | None = None):
+        return sub.add_parser(name, help=summary, description=description or summary,
+                              epilog=EPILOG[name],
+                              formatter_class=argparse.RawDescriptionHelpFormatter)
+
+    scene_help = "scene file (default: built-in Couette scene)"
+    p = command("run", "simulate a scene", "Simulate a scene file (TOML). Without a scene, "
+                "runs a small built-in Couette flow.")
+    p.add_argument("scene", nargs="?", help=scene_help)
     p.add_argument("-o", "--output", help="output folder (default: a new runs/NAME-NNN)")
     p.add_argument("--np", type=_positive_int, default=1, help="MPI ranks (default 1)")
     p.add_argument("--overwrite", action="store_true",
@@ -84,13 +88,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--resolution", type=_positive_int,
                    help="particles across the height, instead of the scene's")
 
-    p = sub.add_parser("study", help="run a scene at several resolutions: error vs run time",
-                       epilog=EPILOG["study"],
-                       formatter_class=argparse.RawDescriptionHelpFormatter,
-                       description="Run a scene at several resolutions and compare each run "
-                                   "with its exact solution (a spheroid's Jeffery period, or "
-                                   "the channel's start-up profile): study.csv, study.json with "
-                                   "the observed order of convergence, and log-log plots.")
+    p = command("study", "run a scene at several resolutions: error vs run time",
+                "Run a scene at several resolutions and compare each run with its exact "
+                "solution (a spheroid's Jeffery period, or the channel's start-up profile): "
+                "study.csv, study.json with the observed order of convergence, and log-log "
+                "plots.")
     p.add_argument("scene", help="scene file")
     p.add_argument("--resolutions", required=True, type=_resolutions,
                    help="comma-separated particles across the height, e.g. 20,30,40")
@@ -102,43 +104,33 @@ def build_parser() -> argparse.ArgumentParser:
                    help="replace the results of an earlier study in the output folder")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
 
-    p = sub.add_parser("render", help="print the LAMMPS input of a scene", epilog=EPILOG["render"],
-                       formatter_class=argparse.RawDescriptionHelpFormatter,
-                       description="Print the LAMMPS input of a scene; it runs unchanged with "
-                                   "lmp and writes its outputs into the current folder.")
-    p.add_argument("scene", nargs="?", help="scene file (default: built-in Couette scene)")
+    p = command("render", "print the LAMMPS input of a scene", "Print the LAMMPS input of a "
+                "scene; it runs unchanged with lmp and writes its outputs into the current "
+                "folder.")
+    p.add_argument("scene", nargs="?", help=scene_help)
 
-    p = sub.add_parser("check", help="check a scene's stability and resolution before a run",
-                       epilog=EPILOG["check"],
-                       formatter_class=argparse.RawDescriptionHelpFormatter,
-                       description="Report the time step and the limit that sets it, the Mach "
-                                   "and Reynolds numbers, the resolution of each body, the "
-                                   "expected density variation, the steps and the run time; "
-                                   "exit status 2 when the settings cannot be stable.")
-    p.add_argument("scene", nargs="?", help="scene file (default: built-in Couette scene)")
+    p = command("check", "check a scene's stability and resolution before a run",
+                "Report the time step and the limit that sets it, the Mach and Reynolds "
+                "numbers, the resolution of each body, the expected density variation, the "
+                "steps and the run time; exit status 2 when the settings cannot be stable.")
+    p.add_argument("scene", nargs="?", help=scene_help)
     p.add_argument("--np", type=_positive_int, default=1, help="MPI ranks for the run time")
     p.add_argument("--json", action="store_true", help="print the values as JSON")
 
-    p = sub.add_parser("plot", help="figures (PNG) and the velocity field (VTK) of a run",
-                       epilog=EPILOG["plot"],
-                       formatter_class=argparse.RawDescriptionHelpFormatter,
-                       description="Write PNG figures of a run's velocity profiles, streamlines "
-                                   "and bodies, and its particles as a VTK time series "
-                                   "(particles.pvd) for ParaView.")
+    p = command("plot", "figures (PNG) and the velocity field (VTK) of a run",
+                "Write PNG figures of a run's velocity profiles, streamlines and bodies, and "
+                "its particles as a VTK time series (particles.pvd) for ParaView.")
     p.add_argument("output", help="output folder of a run")
     p.add_argument("--no-vtk", action="store_true", help="skip the VTK files")
 
-    p = sub.add_parser("analyze", help="compare a body's rotation with Jeffery's orbit",
-                       epilog=EPILOG["analyze"],
-                       formatter_class=argparse.RawDescriptionHelpFormatter,
-                       description="Measure the Jeffery period of a spheroid in a sheared run "
-                                   "and compare it with eq. 28; writes OUT/jeffery.json and "
-                                   "PNG plots of phi(t) and dphi/dt against phi.")
+    p = command("analyze", "compare a body's rotation with Jeffery's orbit",
+                "Measure the Jeffery period of a spheroid in a sheared run and compare it with "
+                "eq. 28; writes OUT/jeffery.json and PNG plots of phi(t) and dphi/dt against "
+                "phi.")
     p.add_argument("output", help="output folder of a run")
     p.add_argument("--body", type=_positive_int, default=1, help="body index (default 1)")
 
-    sub.add_parser("info", help="show the installation (LAMMPS, plugin, mpirun)",
-                   epilog=EPILOG["info"], formatter_class=argparse.RawDescriptionHelpFormatter)
+    command("info", "show the installation (LAMMPS, plugin, mpirun)")
     return parser
 
 
