@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import ctypes
 import os
+import sys
 from functools import lru_cache
 from importlib import metadata
 from pathlib import Path
@@ -77,6 +78,20 @@ def prepare() -> None:
         if str(PLUGIN_DIR) not in paths:
             os.environ["LAMMPS_PLUGIN_PATH"] = ":".join([str(PLUGIN_DIR)] + paths)
     _prepared = True
+
+
+def python_module_command(module: str) -> list[str]:
+    """The command that runs ``python -m MODULE`` in a child process importing this very copy
+    of the package.
+
+    ``python -m`` puts the current folder first on ``sys.path``, so a child started in a source
+    checkout would import the checkout (which has no compiled plugin) instead of the installed
+    package that started it. The child gets the folder above this package first instead.
+    """
+    root = str(Path(__file__).resolve().parent.parent)
+    code = ("import runpy, sys; sys.path.insert(0, sys.argv.pop(1)); "
+            f"runpy.run_module({module!r}, run_name='__main__', alter_sys=True)")
+    return [sys.executable, "-c", code, root]
 
 
 def plugin_available() -> bool:

@@ -145,7 +145,8 @@ def _run_mpi(out: Path, np: int, progress: bool, resume: bool = False) -> dict:
     if launcher is None:
         raise SetupError("mpirun of the mpich wheel not found: install lammps[mpi]")
     _env.prepare()  # LD_LIBRARY_PATH for the ranks
-    cmd = [str(launcher), "-np", str(np), sys.executable, "-m", "lammps_susp.driver", str(out)]
+    cmd = [str(launcher), "-np", str(np), *_env.python_module_command("lammps_susp.driver"),
+           str(out)]
     if resume:
         cmd.append("--resume")
     env = dict(os.environ, **{driver.PROGRESS_ENV: "1" if progress else "0"})

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import analysis, outputs
+from . import _env, analysis, outputs
 from .errors import LammpsRunError, SuspError
 from .plan import prepare
 from .runner import run
@@ -122,7 +122,7 @@ def _run_in_subprocess(scene: Scene, resolution: int, folder: Path, np_per_case:
     source = Path(scene.source)
     if not source.is_file():
         raise SuspError("running cases side by side needs the scene as a file")
-    cmd = [sys.executable, "-m", "lammps_susp.cli", "run", str(source), "-o", str(folder),
+    cmd = [*_env.python_module_command("lammps_susp.cli"), "run", str(source), "-o", str(folder),
            "--np", str(np_per_case), "--no-progress", "--resolution", str(resolution)]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     if proc.returncode != 0:

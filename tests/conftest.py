@@ -43,7 +43,7 @@ def new_lammps():
 def cli_command() -> list[str]:
     """The installed lammps-susp console script (next to this Python), or the module."""
     script = Path(sys.executable).parent / "lammps-susp"
-    return [str(script)] if script.exists() else [sys.executable, "-m", "lammps_susp.cli"]
+    return [str(script)] if script.exists() else _env.python_module_command("lammps_susp.cli")
 
 
 def run_cli(*args, cwd=None, timeout=300) -> subprocess.CompletedProcess:

@@ -5,7 +5,6 @@ import copy
 import json
 import signal
 import subprocess
-import sys
 import time
 
 import numpy as np
@@ -13,7 +12,7 @@ import pandas as pd
 import pytest
 
 from conftest import cli_command, run_cli
-from lammps_susp import OutputExistsError, SceneError, outputs, run, scene_from_dict
+from lammps_susp import OutputExistsError, SceneError, _env, outputs, run, scene_from_dict
 from lammps_susp.monitors import monitors
 from lammps_susp.plan import prepare
 from lammps_susp.render import render_input
@@ -47,7 +46,7 @@ def start_and_kill(data, out, after_step):
     outputs.write_json(out / outputs.JOB, {**job_description(plan), "warnings": [],
                                            "monitors": monitors(plan),
                                            "restart_every": plan.numerics.restart_every})
-    proc = subprocess.Popen([sys.executable, "-m", "lammps_susp.driver", str(out)])
+    proc = subprocess.Popen([*_env.python_module_command("lammps_susp.driver"), str(out)])
     progress = out / outputs.PROGRESS
     deadline = time.time() + 120
     while time.time() < deadline and proc.poll() is None:
