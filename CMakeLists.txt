@@ -37,7 +37,29 @@ set_target_properties(suspplugin PROPERTIES PREFIX "" CXX_VISIBILITY_PRESET defa
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
-target_compile_options(suspplugin PRIVATE -O3 -Wall -Wextra)
+target_compile_options(suspplugin PRIVATE -O3 -fno-math-errno -Wall -Wextra)
+
+# OpenMP for the /omp styles, on the runtime liblammps already uses: the lammps wheel ships its
+# own libgomp (lammps.libs/libgomp-<hash>.so*); linking that one, found again at run time
+# through the RPATH, keeps a single OpenMP runtime (and thread pool) in the process.
+execute_process(
+  COMMAND "${Python_EXECUTABLE}" -c
+    "import importlib.util, pathlib; s = importlib.util.find_spec('lammps'); d = pathlib.Path(s.origin).parent.parent / 'lammps.libs'; print(next(iter(sorted(d.glob('libgomp*.so*'))), ''))"
+  OUTPUT_VARIABLE LAMMPS_GOMP OUTPUT_STRIP_TRAILING_WHITESPACE)
+if(LAMMPS_GOMP)
+  message(STATUS "OpenMP runtime of the lammps wheel: ${LAMMPS_GOMP}")
+  target_compile_options(suspplugin PRIVATE -fopenmp)
+  target_link_libraries(suspplugin PRIVATE "${LAMMPS_GOMP}")
+  set_target_properties(suspplugin PROPERTIES INSTALL_RPATH "$ORIGIN/../../lammps.libs"
+                                              BUILD_WITH_INSTALL_RPATH ON)
+else()
+  find_package(OpenMP)
+  if(OpenMP_CXX_FOUND)
+    target_link_libraries(suspplugin PRIVATE OpenMP::OpenMP_CXX)
+  else()
+    message(WARNING "no OpenMP: the /omp styles will run on one thread")
+  endif()
+endif()
 
 install(TARGETS suspplugin LIBRARY DESTINATION lammps_susp/plugins)
 install(DIRECTORY templates/ DESTINATION lammps_susp/templates FILES_MATCHING PATTERN "*.j2")

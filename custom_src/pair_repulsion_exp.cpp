@@ -12,8 +12,10 @@
 
 #include "pair_repulsion_exp.h"
 #include "susp_utils.h"
+#include "susp_utils.h"
 
 #include "atom.h"
+#include "comm.h"
 #include "error.h"
 #include "force.h"
 #include "memory.h"
@@ -29,7 +31,8 @@ using namespace LAMMPS_NS;
 /* ---------------------------------------------------------------------- */
 
 PairRepulsionExp::PairRepulsionExp(LAMMPS *lmp) :
-    Pair(lmp), f0(nullptr), tau(nullptr), d0(nullptr), cut(nullptr), offset(nullptr)
+    Pair(lmp), f0(nullptr), tau(nullptr), d0(nullptr), cut(nullptr), offset(nullptr),
+    nthreads(1), nmax_thr(0), nthr_alloc(0), force_thr(nullptr)
 {
   single_enable = 1;
   restartinfo = 0;
@@ -38,6 +41,7 @@ PairRepulsionExp::PairRepulsionExp(LAMMPS *lmp) :
 
 PairRepulsionExp::~PairRepulsionExp()
 {
+  memory->destroy(force_thr);
   if (allocated) {
     memory->destroy(setflag);
     memory->destroy(cutsq);
@@ -69,22 +73,71 @@ void PairRepulsionExp::force_energy(int itype, int jtype, double r, double &fmag
 void PairRepulsionExp::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
-
-  double **x = atom->x;
-  double **f = atom->f;
-  int *type = atom->type;
-  tagint *molecule = atom->molecule;
   const int nlocal = atom->nlocal;
-  const int newton_pair = force->newton_pair;
-
+  const int nall = nlocal + atom->nghost;
   const int inum = list->inum;
+  const int newton = force->newton_pair;
+  // per-pair tallies (per-atom energy or virial, virial without the f.r shortcut) in one
+  // thread; the global energy is summed per thread
+  const int tally = vflag_either || eflag_atom;
+  const int nt = (tally || inum < 2 * nthreads) ? 1 : nthreads;
+  if (nt > 1 && (nmax_thr < atom->nmax || nthr_alloc < nt)) {
+    memory->destroy(force_thr);
+    nmax_thr = atom->nmax;
+    nthr_alloc = nt;
+    memory->create(force_thr, (bigint) (nt - 1) * 3 * nmax_thr, "repulsion/exp:force_thr");
+  }
+
+  double energy = 0.0;
+#if defined(_OPENMP)
+#pragma omp parallel num_threads(nt) reduction(+ : energy)
+#endif
+  {
+    const int tid = susp_thread_id();
+    const int from = (int) ((long) inum * tid / nt), to = (int) ((long) inum * (tid + 1) / nt);
+    double *fr = tid == 0 ? atom->f[0] : force_thr + (size_t) (tid - 1) * 3 * nmax_thr;
+    if (tid > 0)
+      for (int i = 0; i < 3 * nall; i++) fr[i] = 0.0;
+    if (newton)
+      energy += tally ? compute_range<1, 1>(from, to, fr) : compute_range<1, 0>(from, to, fr);
+    else
+      energy += tally ? compute_range<0, 1>(from, to, fr) : compute_range<0, 0>(from, to, fr);
+  }
+  if (nt > 1) {
+    double *f = atom->f[0];
+    const int nf = 3 * (newton ? nall : nlocal);
+#if defined(_OPENMP)
+#pragma omp parallel for num_threads(nt) schedule(static)
+#endif
+    for (int i = 0; i < nf; i++)
+      for (int t = 1; t < nt; t++) f[i] += force_thr[(size_t) (t - 1) * 3 * nmax_thr + i];
+  }
+  if (eflag_global && !tally) eng_vdwl += energy;
+
+  if (vflag_fdotr) virial_fdotr_compute();
+}
+
+/* ----------------------------------------------------------------------
+   forces of the pairs of atoms ilist[iifrom..iito) into fr (3 per atom); returns their
+   share of the global energy (ev_tally adds it itself when TALLY)
+------------------------------------------------------------------------- */
+
+template <int NEWTON, int TALLY>
+double PairRepulsionExp::compute_range(int iifrom, int iito, double *fr)
+{
+  const auto *_noalias const x = (const dbl3 *) atom->x[0];
+  auto *_noalias const f = (dbl3 *) fr;
+  const int *_noalias const type = atom->type;
+  const tagint *_noalias const molecule = atom->molecule;
+  const int nlocal = atom->nlocal;
   const int *ilist = list->ilist;
   const int *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
+  double energy = 0.0;
 
-  for (int ii = 0; ii < inum; ii++) {
+  for (int ii = iifrom; ii < iito; ii++) {
     const int i = ilist[ii];
-    const double xtmp = x[i][0], ytmp = x[i][1], ztmp = x[i][2];
+    const double xtmp = x[i].x, ytmp = x[i].y, ztmp = x[i].z;
     const int itype = type[i];
     const tagint imol = molecule[i];
     const int *jlist = firstneigh[i];
@@ -94,9 +147,9 @@ void PairRepulsionExp::compute(int eflag, int vflag)
       const int j = jlist[jj] & NEIGHMASK;
       if (molecule[j] == imol) continue;
       const int jtype = type[j];
-      const double delx = xtmp - x[j][0];
-      const double dely = ytmp - x[j][1];
-      const double delz = ztmp - x[j][2];
+      const double delx = xtmp - x[j].x;
+      const double dely = ytmp - x[j].y;
+      const double delz = ztmp - x[j].z;
       const double rsq = delx * delx + dely * dely + delz * delz;
       if (rsq >= cutsq[itype][jtype]) continue;
 
@@ -105,19 +158,21 @@ void PairRepulsionExp::compute(int eflag, int vflag)
       force_energy(itype, jtype, r, fmag, evdwl);
       const double fpair = fmag / r;
 
-      f[i][0] += delx * fpair;
-      f[i][1] += dely * fpair;
-      f[i][2] += delz * fpair;
-      if (newton_pair || j < nlocal) {
-        f[j][0] -= delx * fpair;
-        f[j][1] -= dely * fpair;
-        f[j][2] -= delz * fpair;
+      f[i].x += delx * fpair;
+      f[i].y += dely * fpair;
+      f[i].z += delz * fpair;
+      if (NEWTON || j < nlocal) {
+        f[j].x -= delx * fpair;
+        f[j].y -= dely * fpair;
+        f[j].z -= delz * fpair;
       }
-      if (evflag) ev_tally(i, j, nlocal, newton_pair, evdwl, 0.0, fpair, delx, dely, delz);
+      if (TALLY)
+        ev_tally(i, j, nlocal, NEWTON, evdwl, 0.0, fpair, delx, dely, delz);
+      else if (eflag_global)
+        energy += (NEWTON || j < nlocal) ? evdwl : 0.5 * evdwl;
     }
   }
-
-  if (vflag_fdotr) virial_fdotr_compute();
+  return energy;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -243,4 +298,14 @@ void *PairRepulsionExp::extract(const char *name, int &dim)
   if (strcmp(name, "tau") == 0) return (void *) tau;
   if (strcmp(name, "d0") == 0) return (void *) d0;
   return nullptr;
+}
+
+/* ---------------------------------------------------------------------- */
+
+PairRepulsionExpOMP::PairRepulsionExpOMP(LAMMPS *lmp) : PairRepulsionExp(lmp) {}
+
+void PairRepulsionExpOMP::compute(int eflag, int vflag)
+{
+  nthreads = comm->nthreads;
+  PairRepulsionExp::compute(eflag, vflag);
 }

@@ -38,8 +38,23 @@ class PairRepulsionExp : public Pair {
  protected:
   double **f0, **tau, **d0, **cut, **offset;
 
+  // threads: the /omp variant sets nthreads from 'package omp'; thread t > 0 accumulates
+  // forces into its own array, summed into the atoms' forces afterwards
+  int nthreads;
+  int nmax_thr, nthr_alloc;
+  double *force_thr;
+
+  template <int NEWTON, int TALLY> double compute_range(int iifrom, int iito, double *fr);
+
   void allocate();
   double parse_number(const char *name, const char *value);
+};
+
+//! repulsion/exp/omp: the same forces computed by the threads of 'package omp'
+class PairRepulsionExpOMP : public PairRepulsionExp {
+ public:
+  PairRepulsionExpOMP(class LAMMPS *);
+  void compute(int, int) override;
 };
 
 }    // namespace LAMMPS_NS

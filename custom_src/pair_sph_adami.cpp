@@ -78,8 +78,9 @@ static bool is_keyword(const char *s)
 PairSPHAdami::PairSPHAdami(LAMMPS *lmp) :
     Pair(lmp), rho0(0.0), soundspeed(0.0), p0(0.0), mu_default(0.0), cut(0.0), tait_b(0.0),
     w_norm(0.0), dw_norm(0.0), inv_cut(0.0), kind(nullptr), mu_type(nullptr), mu_ij(nullptr),
-    have_solid(0), rigid(0), nmax(0), ndens(nullptr), press(nullptr), pn2(nullptr), inv_n2(nullptr),
-    vel(nullptr), adami(nullptr), density(nullptr), nsolid(nullptr), solid_fraction(nullptr),
+    have_solid(0), rigid(0), nmax(0), ndens(nullptr), press(nullptr), adami(nullptr),
+    density(nullptr), nsolid(nullptr), solid_fraction(nullptr), state(nullptr), nthreads(1),
+    nmax_thr(0), nthr_alloc(0), ndens_thr(nullptr), force_thr(nullptr), uniform_mu(1), mu_uniform(0.0),
     comm_stage(COMM_DENSITY)
 {
   gravity[0] = gravity[1] = gravity[2] = 0.0;
@@ -96,13 +97,13 @@ PairSPHAdami::~PairSPHAdami()
 {
   memory->destroy(ndens);
   memory->destroy(press);
-  memory->destroy(pn2);
-  memory->destroy(inv_n2);
-  memory->destroy(vel);
   memory->destroy(adami);
   memory->destroy(density);
   memory->destroy(nsolid);
   memory->destroy(solid_fraction);
+  memory->destroy(ndens_thr);
+  memory->destroy(force_thr);
+  free(state);
   if (allocated) {
     memory->destroy(setflag);
     memory->destroy(cutsq);
@@ -141,118 +142,223 @@ void PairSPHAdami::compute(int eflag, int vflag)
 
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
+  const int inum = list->inum;
+  const int newton = force->newton_pair;
+  // per-pair virial (per-atom virial or no f.r shortcut) is tallied by one thread; the
+  // style has no energy, so energy requests need no tally
+  const int tally = vflag_either;
+  const int nt = (tally || inum < 2 * nthreads) ? 1 : nthreads;
+  grow_thread_arrays(nt);
+  // threads share the list by work (list lengths), not by atom count
+  balance(nt, false, split_density);
 
-  density_pass();
-  if (force->newton_pair) {
+  // ---- 1. density, solid-fluid and body pairs
+#if defined(_OPENMP)
+#pragma omp parallel num_threads(nt)
+#endif
+  {
+    const int tid = susp_thread_id();
+    const int from = split_density[tid], to = split_density[tid + 1];
+    double *nd = tid == 0 ? ndens : ndens_thr + (size_t) (tid - 1) * nmax_thr;
+    for (int i = 0; i < nall; i++) nd[i] = 0.0;
+    sf_pairs[tid].n = solid_pairs[tid].n = body_pairs[tid].n = 0;
+    if (newton)
+      density_range<1>(from, to, nd, sf_pairs[tid], solid_pairs[tid], body_pairs[tid]);
+    else
+      density_range<0>(from, to, nd, sf_pairs[tid], solid_pairs[tid], body_pairs[tid]);
+  }
+  if (nt > 1) {
+#if defined(_OPENMP)
+#pragma omp parallel for num_threads(nt) schedule(static)
+#endif
+    for (int i = 0; i < nall; i++)
+      for (int t = 1; t < nt; t++) ndens[i] += ndens_thr[(size_t) (t - 1) * nmax_thr + i];
+  }
+  if (newton) {
     comm_stage = COMM_DENSITY;
-    comm->reverse_comm(this, 2);
+    comm->reverse_comm(this, 1);
   }
   const double w0 = w_norm;    // W(0)
-  int *type = atom->type;
-  for (int i = 0; i < nlocal; i++) {
-    ndens[i] += w0;
-    if (kind[type[i]] == SOLID) nsolid[i] += w0;
-  }
+  for (int i = 0; i < nlocal; i++) ndens[i] += w0;
   comm_stage = COMM_DENSITY;
   comm->forward_comm(this, 1);
 
-  equation_of_state(0, nall);
-  if (have_solid) adami_pass();
-  force_pass(eflag, vflag);
+  // ---- 2. equation of state, 3. Adami values of solid atoms
+#if defined(_OPENMP)
+#pragma omp parallel num_threads(nt)
+#endif
+  {
+    const int tid = susp_thread_id();
+    equation_of_state((int) ((long) nall * tid / nt), (int) ((long) nall * (tid + 1) / nt));
+  }
+  adami_pass(nt);
+
+  // ---- 4. forces: the force pass skips the lists of solid atoms, whose fluid pairs each
+  // thread takes from its own density pass
+  balance(nt, true, split_force);
+#if defined(_OPENMP)
+#pragma omp parallel num_threads(nt)
+#endif
+  {
+    const int tid = susp_thread_id();
+    const int from = split_force[tid], to = split_force[tid + 1];
+    double *fr = tid == 0 ? atom->f[0] : force_thr + (size_t) (tid - 1) * 3 * nmax_thr;
+    if (tid > 0)
+      for (int i = 0; i < 3 * nall; i++) fr[i] = 0.0;
+    if (newton) {
+      if (tally)
+        force_range<1, 1, 0>(from, to, fr, solid_pairs[tid], body_pairs[tid]);
+      else if (uniform_mu)
+        force_range<1, 0, 1>(from, to, fr, solid_pairs[tid], body_pairs[tid]);
+      else
+        force_range<1, 0, 0>(from, to, fr, solid_pairs[tid], body_pairs[tid]);
+    } else {
+      if (tally)
+        force_range<0, 1, 0>(from, to, fr, solid_pairs[tid], body_pairs[tid]);
+      else if (uniform_mu)
+        force_range<0, 0, 1>(from, to, fr, solid_pairs[tid], body_pairs[tid]);
+      else
+        force_range<0, 0, 0>(from, to, fr, solid_pairs[tid], body_pairs[tid]);
+    }
+  }
+  if (nt > 1) {
+    double *f = atom->f[0];
+    const int nf = 3 * (newton ? nall : nlocal);
+#if defined(_OPENMP)
+#pragma omp parallel for num_threads(nt) schedule(static)
+#endif
+    for (int i = 0; i < nf; i++)
+      for (int t = 1; t < nt; t++) f[i] += force_thr[(size_t) (t - 1) * 3 * nmax_thr + i];
+  }
 
   if (vflag_fdotr) virial_fdotr_compute();
 }
 
 /* ----------------------------------------------------------------------
-   pass 1: n_i = sum_j W_ij over the half list (self term added later),
-   and the solid-fluid pairs with their kernel value
+   bounds[t], t = 0..nt: ilist ranges of equal work, a list's length taken as its work
+   (with fluid_only, solid atoms' lists count as nothing)
 ------------------------------------------------------------------------- */
 
-void PairSPHAdami::density_pass()
+void PairSPHAdami::balance(int nt, bool fluid_only, std::vector<int> &bounds)
 {
-  double **x = atom->x;
-  double **v = atom->v;
-  int *type = atom->type;
-  const tagint *molecule = (rigid && atom->molecule_flag) ? atom->molecule : nullptr;
-  const int nlocal = atom->nlocal;
-  const int nall = nlocal + atom->nghost;
-  const int newton_pair = force->newton_pair;
-  const double cutsq_one = cut * cut;
-
-  for (int i = 0; i < nall; i++) {
-    ndens[i] = 0.0;
-    nsolid[i] = 0.0;
-    if (kind[type[i]] == SOLID)
-      for (int k = 0; k < NSUM; k++) adami[i][k] = 0.0;
-  }
-  sf_pairs.clear();
-
   const int inum = list->inum;
+  bounds.assign(nt + 1, inum);
+  bounds[0] = 0;
+  if (nt == 1) return;
   const int *ilist = list->ilist;
   const int *numneigh = list->numneigh;
-  int **firstneigh = list->firstneigh;
-
-  for (int ii = 0; ii < inum; ii++) {
+  const int *type = atom->type;
+  auto work = [&](int ii) {
     const int i = ilist[ii];
-    const double xtmp = x[i][0], ytmp = x[i][1], ztmp = x[i][2];
-    const int ikind = kind[type[i]];
-    const int *jlist = firstneigh[i];
-    const int jnum = numneigh[i];
-    double ni = 0.0, nsi = 0.0;
-
-    for (int jj = 0; jj < jnum; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
-      const double delx = xtmp - x[j][0];
-      const double dely = ytmp - x[j][1];
-      const double delz = ztmp - x[j][2];
-      const double rsq = delx * delx + dely * dely + delz * delz;
-      if (rsq >= cutsq_one) continue;
-
-      const double q = sqrt(rsq) * inv_cut;
-      const double a = 1.0 - q;
-      const double a2 = a * a;
-      const double w = w_norm * a2 * a2 * a2 * (1.0 + 6.0 * q + (35.0 / 3.0) * q * q);
-
-      ni += w;
-      const int jkind = kind[type[j]];
-      if (jkind == SOLID) nsi += w;
-      if (newton_pair || j < nlocal) {
-        ndens[j] += w;
-        if (ikind == SOLID) nsolid[j] += w;
-      }
-
-      if (ikind != jkind) {
-        if (ikind == SOLID)
-          sf_pairs.push_back({i, j, w});
-        else
-          sf_pairs.push_back({j, i, w});
-      } else if (molecule && ikind == SOLID && molecule[i] != 0 && molecule[j] == molecule[i]) {
-        // rigid-motion fit: v_j - v_i = omega x (x_j - x_i) for atoms of one body
-        const double d[3] = {-delx, -dely, -delz};
-        const double dv[3] = {v[j][0] - v[i][0], v[j][1] - v[i][1], v[j][2] - v[i][2]};
-        const double m[9] = {w * (rsq - d[0] * d[0]), -w * d[0] * d[1], -w * d[0] * d[2],
-                             w * (rsq - d[1] * d[1]), -w * d[1] * d[2], w * (rsq - d[2] * d[2]),
-                             w * (d[1] * dv[2] - d[2] * dv[1]), w * (d[2] * dv[0] - d[0] * dv[2]),
-                             w * (d[0] * dv[1] - d[1] * dv[0])};
-        double *si = adami[i] + RIGID0;
-        for (int k = 0; k < 9; k++) si[k] += m[k];
-        if (newton_pair || j < nlocal) {
-          double *sj = adami[j] + RIGID0;
-          for (int k = 0; k < 9; k++) sj[k] += m[k];
-        }
-      }
+    return (fluid_only && kind[type[i]] != FLUID) ? 1.0 : 1.0 + numneigh[i];
+  };
+  // with fluid_only, thread t also has the solid pairs it found: its share of the lists
+  // is smaller by their number
+  std::vector<double> extra(nt, 0.0);
+  if (fluid_only)
+    for (int t = 0; t < nt; t++) extra[t] = solid_pairs[t].n;
+  double total = 0.0;
+  for (int ii = 0; ii < inum; ii++) total += work(ii);
+  for (int t = 0; t < nt; t++) total += extra[t];
+  double sum = 0.0, target = total / nt - extra[0];
+  int t = 1;
+  for (int ii = 0; ii < inum && t < nt; ii++) {
+    sum += work(ii);
+    while (t < nt && sum >= target) {
+      bounds[t] = ii + 1;
+      target += total / nt - extra[t];
+      t++;
     }
-    ndens[i] += ni;
-    nsolid[i] += nsi;
   }
 }
 
 /* ----------------------------------------------------------------------
-   pass 2: pressure and velocity of fluid atoms, 1/n^2 of every atom
+   pass 1 over the atoms ilist[iifrom..iito): n_i = sum_j W_ij over the half list (self term
+   added later) into nd; solid-fluid pairs with their W into sfp; with rigid yes, pairs of
+   atoms of one body into bodyp
+------------------------------------------------------------------------- */
+
+template <int NEWTON>
+void PairSPHAdami::density_range(int iifrom, int iito, double *nd, PairBuffer &sfp,
+                                 PairBuffer &solidp, PairBuffer &bodyp)
+{
+  const auto *_noalias const x = (const dbl3 *) atom->x[0];
+  const int *_noalias const type = atom->type;
+  const int *_noalias const kindt = kind;
+  const tagint *molecule = (rigid && atom->molecule_flag) ? atom->molecule : nullptr;
+  const int nlocal = atom->nlocal;
+  // members as local constants: the stores into nd could alias them otherwise
+  const double cutsq_one = cut * cut;
+  const double inv_r = inv_cut, wn = w_norm;
+  const int *ilist = list->ilist;
+  const int *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+
+  for (int ii = iifrom; ii < iito; ii++) {
+    const int i = ilist[ii];
+    const double xtmp = x[i].x, ytmp = x[i].y, ztmp = x[i].z;
+    const int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+    double ni = 0.0;
+
+    if (kindt[type[i]] == FLUID) {
+      sfp.reserve_more(jnum);
+      KernelPair *out = sfp.data.data() + sfp.n;
+      int nout = 0;
+      for (int jj = 0; jj < jnum; jj++) {
+        const int j = jlist[jj] & NEIGHMASK;
+        const double delx = xtmp - x[j].x;
+        const double dely = ytmp - x[j].y;
+        const double delz = ztmp - x[j].z;
+        const double rsq = delx * delx + dely * dely + delz * delz;
+        if (rsq >= cutsq_one) continue;
+        const double q = sqrt(rsq) * inv_r;
+        const double a = 1.0 - q;
+        const double a2 = a * a;
+        const double w = wn * a2 * a2 * a2 * (1.0 + 6.0 * q + (35.0 / 3.0) * q * q);
+        ni += w;
+        if (NEWTON || j < nlocal) nd[j] += w;
+        if (kindt[type[j]] == SOLID) out[nout++] = {j, i, w};
+      }
+      sfp.n += nout;
+    } else {
+      solidp.reserve_more(jnum);
+      KernelPair *out = solidp.data.data() + solidp.n;
+      int nout = 0;
+      const tagint imol = molecule ? molecule[i] : 0;
+      for (int jj = 0; jj < jnum; jj++) {
+        const int j = jlist[jj] & NEIGHMASK;
+        const double delx = xtmp - x[j].x;
+        const double dely = ytmp - x[j].y;
+        const double delz = ztmp - x[j].z;
+        const double rsq = delx * delx + dely * dely + delz * delz;
+        if (rsq >= cutsq_one) continue;
+        const double q = sqrt(rsq) * inv_r;
+        const double a = 1.0 - q;
+        const double a2 = a * a;
+        const double w = wn * a2 * a2 * a2 * (1.0 + 6.0 * q + (35.0 / 3.0) * q * q);
+        ni += w;
+        if (NEWTON || j < nlocal) nd[j] += w;
+        if (kindt[type[j]] == FLUID) {
+          out[nout++] = {i, j, w};
+        } else if (imol != 0 && molecule[j] == imol) {
+          bodyp.reserve_more(1);
+          bodyp.data[bodyp.n++] = {i, j, w};
+        }
+      }
+      solidp.n += nout;
+    }
+    nd[i] += ni;
+  }
+}
+
+/* ----------------------------------------------------------------------
+   pass 2: pressure of fluid atoms, the state the force pass reads of every atom
 ------------------------------------------------------------------------- */
 
 void PairSPHAdami::equation_of_state(int first, int last)
 {
+  double **x = atom->x;
   double **v = atom->v;
   int *type = atom->type;
   double *mass = atom->mass;
@@ -261,25 +367,30 @@ void PairSPHAdami::equation_of_state(int first, int last)
 
   for (int i = first; i < last; i++) {
     const double n = ndens[i];
-    inv_n2[i] = 1.0 / (n * n);
+    AtomState &st = state[i];
+    st.x[0] = x[i][0];
+    st.x[1] = x[i][1];
+    st.x[2] = x[i][2];
+    st.inv_n2 = 1.0 / (n * n);
     if (kind[type[i]] != FLUID) continue;
     const double m = rmass ? rmass[i] : mass[type[i]];
     const double ratio = m * n * inv_rho0;
     const double r2 = ratio * ratio;
     const double r7 = r2 * r2 * r2 * ratio;
     press[i] = tait_b * (r7 - 1.0) + p0;
-    pn2[i] = press[i] * inv_n2[i];
-    vel[i][0] = v[i][0];
-    vel[i][1] = v[i][1];
-    vel[i][2] = v[i][2];
+    st.pn2 = press[i] * st.inv_n2;
+    st.v[0] = v[i][0];
+    st.v[1] = v[i][1];
+    st.v[2] = v[i][2];
   }
 }
 
 /* ----------------------------------------------------------------------
-   pass 3: Adami sums over the solid-fluid pairs, then p*, v* of solid atoms
+   pass 3: Adami sums over the solid-fluid pairs, the rigid-motion fit over the body pairs,
+   the solid fraction; then p*, v* of solid atoms
 ------------------------------------------------------------------------- */
 
-void PairSPHAdami::adami_pass()
+void PairSPHAdami::adami_pass(int nt)
 {
   double **x = atom->x;
   double **v = atom->v;
@@ -287,27 +398,80 @@ void PairSPHAdami::adami_pass()
   double *mass = atom->mass;
   double *rmass = atom->rmass;
   const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
   const int newton_pair = force->newton_pair;
+  const int nsum = rigid ? NSUM : RIGID0;
+  if (!have_solid) {
+    for (int i = 0; i < nall; i++) nsolid[i] = 0.0;
+    return;
+  }
 
-  for (const auto &pr : sf_pairs) {
-    const int s = pr.s, f = pr.f;
-    if (!newton_pair && s >= nlocal) continue;
-    const double w = pr.w;
-    const double rho_f = (rmass ? rmass[f] : mass[type[f]]) * ndens[f];
-    const double rw = rho_f * w;
-    double *sum = adami[s];
-    sum[0] += w;
-    sum[1] += press[f] * w;
-    sum[2] += v[f][0] * w;
-    sum[3] += v[f][1] * w;
-    sum[4] += v[f][2] * w;
-    const double dx = x[s][0] - x[f][0], dy = x[s][1] - x[f][1], dz = x[s][2] - x[f][2];
-    sum[5] += dx * rw;
-    sum[6] += dy * rw;
-    sum[7] += dz * rw;
-    sum[8] += dx * w;
-    sum[9] += dy * w;
-    sum[10] += dz * w;
+  // thread t owns the sums of the atoms [lo, hi): it reads every pair and adds those whose
+  // solid (Adami sums) or fluid (solid fraction) atom it owns, in the order of one thread
+#if defined(_OPENMP)
+#pragma omp parallel num_threads(nt)
+#endif
+  {
+    const int tid = susp_thread_id();
+    const int lo = (int) ((long) nall * tid / nt), hi = (int) ((long) nall * (tid + 1) / nt);
+    for (int i = lo; i < hi; i++) {
+      nsolid[i] = 0.0;
+      if (kind[type[i]] == SOLID)
+        for (int k = 0; k < nsum; k++) adami[i][k] = 0.0;
+    }
+#if defined(_OPENMP)
+#pragma omp barrier
+#endif
+    for (const auto *buffers : {&sf_pairs, &solid_pairs})
+      for (int b = 0; b < nt; b++) {
+        const PairBuffer &buffer = (*buffers)[b];
+        for (int k = 0; k < buffer.n; k++) {
+          const KernelPair &pr = buffer.data[k];
+          const int s = pr.s, f = pr.f;
+          const double w = pr.w;
+          if (f >= lo && f < hi && (newton_pair || f < nlocal)) nsolid[f] += w;
+          if (s < lo || s >= hi || (!newton_pair && s >= nlocal)) continue;
+          const double rho_f = (rmass ? rmass[f] : mass[type[f]]) * ndens[f];
+          const double rw = rho_f * w;
+          double *sum = adami[s];
+          sum[0] += w;
+          sum[1] += press[f] * w;
+          sum[2] += v[f][0] * w;
+          sum[3] += v[f][1] * w;
+          sum[4] += v[f][2] * w;
+          const double dx = x[s][0] - x[f][0], dy = x[s][1] - x[f][1], dz = x[s][2] - x[f][2];
+          sum[5] += dx * rw;
+          sum[6] += dy * rw;
+          sum[7] += dz * rw;
+          sum[8] += dx * w;
+          sum[9] += dy * w;
+          sum[10] += dz * w;
+        }
+      }
+
+    // rigid-motion fit: v_j - v_i = omega x (x_j - x_i) for atoms i, j of one body
+    for (int b = 0; b < nt; b++) {
+      const PairBuffer &buffer = body_pairs[b];
+      for (int k = 0; k < buffer.n; k++) {
+        const KernelPair &pr = buffer.data[k];
+        const int i = pr.s, j = pr.f;
+        const bool own_i = i >= lo && i < hi;
+        const bool own_j = j >= lo && j < hi && (newton_pair || j < nlocal);
+        if (!own_i && !own_j) continue;
+        const double w = pr.w;
+        const double d[3] = {x[j][0] - x[i][0], x[j][1] - x[i][1], x[j][2] - x[i][2]};
+        const double rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+        const double dv[3] = {v[j][0] - v[i][0], v[j][1] - v[i][1], v[j][2] - v[i][2]};
+        const double m[9] = {w * (rsq - d[0] * d[0]), -w * d[0] * d[1], -w * d[0] * d[2],
+                             w * (rsq - d[1] * d[1]), -w * d[1] * d[2], w * (rsq - d[2] * d[2]),
+                             w * (d[1] * dv[2] - d[2] * dv[1]), w * (d[2] * dv[0] - d[0] * dv[2]),
+                             w * (d[0] * dv[1] - d[1] * dv[0])};
+        if (own_i)
+          for (int c = 0; c < 9; c++) adami[i][RIGID0 + c] += m[c];
+        if (own_j)
+          for (int c = 0; c < 9; c++) adami[j][RIGID0 + c] += m[c];
+      }
+    }
   }
 
   if (newton_pair) {
@@ -316,33 +480,39 @@ void PairSPHAdami::adami_pass()
   }
   const tagint *molecule = (rigid && atom->molecule_flag) ? atom->molecule : nullptr;
 
+#if defined(_OPENMP)
+#pragma omp parallel for num_threads(nt) schedule(static)
+#endif
   for (int i = 0; i < nlocal; i++) {
     if (kind[type[i]] != SOLID) continue;
     const double *sum = adami[i];
+    // the solid neighbours' share of n_i: all but the fluid neighbours
+    nsolid[i] = ndens[i] - sum[0];
+    AtomState &st = state[i];
     if (sum[0] > 0.0) {
       const double inv_w = 1.0 / sum[0];
       // a_s = 0: walls move at constant velocity
       press[i] = (sum[1] + gravity[0] * sum[5] + gravity[1] * sum[6] + gravity[2] * sum[7]) * inv_w;
-      vel[i][0] = 2.0 * v[i][0] - sum[2] * inv_w;
-      vel[i][1] = 2.0 * v[i][1] - sum[3] * inv_w;
-      vel[i][2] = 2.0 * v[i][2] - sum[4] * inv_w;
+      st.v[0] = 2.0 * v[i][0] - sum[2] * inv_w;
+      st.v[1] = 2.0 * v[i][1] - sum[3] * inv_w;
+      st.v[2] = 2.0 * v[i][2] - sum[4] * inv_w;
       if (molecule && molecule[i] != 0) {
         // extrapolate relative to the body's rigid motion: + omega x (x~_f - x_s)
         double omega[3];
         rigid_rotation(sum + RIGID0, omega);
         const double ex = -sum[8] * inv_w, ey = -sum[9] * inv_w, ez = -sum[10] * inv_w;
-        vel[i][0] += omega[1] * ez - omega[2] * ey;
-        vel[i][1] += omega[2] * ex - omega[0] * ez;
-        vel[i][2] += omega[0] * ey - omega[1] * ex;
+        st.v[0] += omega[1] * ez - omega[2] * ey;
+        st.v[1] += omega[2] * ex - omega[0] * ez;
+        st.v[2] += omega[0] * ey - omega[1] * ex;
       }
     } else {
       // no fluid neighbour: takes no part in any force
       press[i] = p0;
-      vel[i][0] = v[i][0];
-      vel[i][1] = v[i][1];
-      vel[i][2] = v[i][2];
+      st.v[0] = v[i][0];
+      st.v[1] = v[i][1];
+      st.v[2] = v[i][2];
     }
-    pn2[i] = press[i] * inv_n2[i];
+    st.pn2 = press[i] * st.inv_n2;
   }
 
   comm_stage = COMM_SOLID_STATE;
@@ -370,86 +540,124 @@ void PairSPHAdami::rigid_rotation(const double *fit, double *omega)
 }
 
 /* ----------------------------------------------------------------------
-   pass 4: pressure and viscous forces, Newton's third law on every pair
+   pass 4 over the atoms ilist[iifrom..iito): pressure and viscous forces into fr (3 per
+   atom), Newton's third law on every pair. A fluid atom i needs nothing of j's kind (a
+   solid j carries p*, v* in its state); a solid i skips solid j, except (rigid yes) an atom
+   of its own body.
 ------------------------------------------------------------------------- */
 
-void PairSPHAdami::force_pass(int /*eflag*/, int /*vflag*/)
+// dW/dr / r of the Wendland C4 kernel at rsq < R^2
+static inline double dw_over_r(double rsq, double inv_r, double dwr_norm)
 {
-  double **x = atom->x;
-  double **v = atom->v;
-  double **f = atom->f;
-  int *type = atom->type;
-  const tagint *molecule = (rigid && atom->molecule_flag) ? atom->molecule : nullptr;
-  const int nlocal = atom->nlocal;
-  const int newton_pair = force->newton_pair;
-  const double cutsq_one = cut * cut;
+  const double q = sqrt(rsq) * inv_r;
+  const double a = 1.0 - q;
+  const double a2 = a * a;
+  return dwr_norm * a2 * a2 * a * (1.0 + 5.0 * q);
+}
 
-  const int inum = list->inum;
+template <int NEWTON, int TALLY, int UNIFORM_MU>
+void PairSPHAdami::force_range(int iifrom, int iito, double *fr, const PairBuffer &solidp,
+                               const PairBuffer &bodyp)
+{
+  const AtomState *_noalias const st = state;
+  auto *_noalias const f = (dbl3 *) fr;
+  const int *_noalias const type = atom->type;
+  const int *_noalias const kindt = kind;
+  const int nlocal = atom->nlocal;
+  const double cutsq_one = cut * cut;
+  const double inv_r = inv_cut;
+  const double dwr_norm = dw_norm * inv_cut;
+  const double mu_fluid = mu_uniform;
   const int *ilist = list->ilist;
   const int *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
 
-  for (int ii = 0; ii < inum; ii++) {
+  // F_ij = -(p_i/n_i^2 + p_j/n_j^2) dW/dr e_ij + (1/n_i^2 + 1/n_j^2) mu (v_i - v_j)/r dW/dr,
+  // F_ji = -F_ij; a solid's state carries p*, v*
+  auto apply = [&](int i, int j, const AtomState &si, const AtomState &sj, double delx,
+                   double dely, double delz, double dwr, double mu, double &fxi, double &fyi,
+                   double &fzi) {
+    const double fpress = -(si.pn2 + sj.pn2) * dwr;             // times (x_i - x_j)
+    const double fvisc = (si.inv_n2 + sj.inv_n2) * mu * dwr;    // times (v_i - v_j)
+    const double fx = fpress * delx + fvisc * (si.v[0] - sj.v[0]);
+    const double fy = fpress * dely + fvisc * (si.v[1] - sj.v[1]);
+    const double fz = fpress * delz + fvisc * (si.v[2] - sj.v[2]);
+    fxi += fx;
+    fyi += fy;
+    fzi += fz;
+    if (NEWTON || j < nlocal) {
+      f[j].x -= fx;
+      f[j].y -= fy;
+      f[j].z -= fz;
+    }
+    if (TALLY) ev_tally_xyz(i, j, nlocal, NEWTON, 0.0, 0.0, fx, fy, fz, delx, dely, delz);
+  };
+
+  // fluid atoms over their lists: nothing of j's kind is needed
+  for (int ii = iifrom; ii < iito; ii++) {
     const int i = ilist[ii];
-    const double xtmp = x[i][0], ytmp = x[i][1], ztmp = x[i][2];
-    const double vxi = vel[i][0], vyi = vel[i][1], vzi = vel[i][2];
     const int itype = type[i];
-    const int ikind = kind[itype];
-    const double pn2_i = pn2[i];
-    const double inv_n2_i = inv_n2[i];
+    if (kindt[itype] != FLUID) continue;
+    const AtomState si = st[i];
     const double *mu_i = mu_ij[itype];
-    const tagint imol = (molecule && ikind == SOLID) ? molecule[i] : 0;
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
     double fxi = 0.0, fyi = 0.0, fzi = 0.0;
-
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
-      const int jtype = type[j];
-      // solid-solid: no SPH force, except (rigid yes) the viscous couple inside a body
-      const bool solid_pair = ikind & kind[jtype];
-      if (solid_pair && (imol == 0 || molecule[j] != imol)) continue;
-
-      const double delx = xtmp - x[j][0];
-      const double dely = ytmp - x[j][1];
-      const double delz = ztmp - x[j][2];
+      const AtomState &sj = st[j];
+      const double delx = si.x[0] - sj.x[0];
+      const double dely = si.x[1] - sj.x[1];
+      const double delz = si.x[2] - sj.x[2];
       const double rsq = delx * delx + dely * dely + delz * delz;
       if (rsq >= cutsq_one) continue;
-
-      const double r = sqrt(rsq);
-      const double q = r * inv_cut;
-      const double a = 1.0 - q;
-      const double a2 = a * a;
-      const double dw_over_r = dw_norm * inv_cut * a2 * a2 * a * (1.0 + 5.0 * q);    // dW/dr / r
-
-      double fx, fy, fz;
-      if (!solid_pair) {
-        const double fpress = -(pn2_i + pn2[j]) * dw_over_r;    // times (x_i - x_j)
-        const double fvisc = (inv_n2_i + inv_n2[j]) * mu_i[jtype] * dw_over_r;    // (v_i - v_j)
-        fx = fpress * delx + fvisc * (vxi - vel[j][0]);
-        fy = fpress * dely + fvisc * (vyi - vel[j][1]);
-        fz = fpress * delz + fvisc * (vzi - vel[j][2]);
-      } else {
-        // two atoms of one body: the atoms' own (rigid) velocities, viscous term only
-        const double fvisc = (inv_n2_i + inv_n2[j]) * mu_default * dw_over_r;
-        fx = fvisc * (v[i][0] - v[j][0]);
-        fy = fvisc * (v[i][1] - v[j][1]);
-        fz = fvisc * (v[i][2] - v[j][2]);
-      }
-
-      fxi += fx;
-      fyi += fy;
-      fzi += fz;
-      if (newton_pair || j < nlocal) {
-        f[j][0] -= fx;
-        f[j][1] -= fy;
-        f[j][2] -= fz;
-      }
-      if (evflag) ev_tally_xyz(i, j, nlocal, newton_pair, 0.0, 0.0, fx, fy, fz, delx, dely, delz);
+      apply(i, j, si, sj, delx, dely, delz, dw_over_r(rsq, inv_r, dwr_norm),
+            UNIFORM_MU ? mu_fluid : mu_i[type[j]], fxi, fyi, fzi);
     }
-    f[i][0] += fxi;
-    f[i][1] += fyi;
-    f[i][2] += fzi;
+    f[i].x += fxi;
+    f[i].y += fyi;
+    f[i].z += fzi;
+  }
+
+  // solid atoms: only their fluid neighbours, found in the density pass
+  for (int k = 0; k < solidp.n; k++) {
+    const int i = solidp.data[k].s, j = solidp.data[k].f;
+    const AtomState &si = st[i], &sj = st[j];
+    const double delx = si.x[0] - sj.x[0];
+    const double dely = si.x[1] - sj.x[1];
+    const double delz = si.x[2] - sj.x[2];
+    const double rsq = delx * delx + dely * dely + delz * delz;
+    double fxi = 0.0, fyi = 0.0, fzi = 0.0;
+    apply(i, j, si, sj, delx, dely, delz, dw_over_r(rsq, inv_r, dwr_norm),
+          mu_ij[type[i]][type[j]], fxi, fyi, fzi);
+    f[i].x += fxi;
+    f[i].y += fyi;
+    f[i].z += fzi;
+  }
+
+  // rigid yes: two atoms of one body, the viscous term with the atoms' own (rigid) velocities
+  const auto *_noalias const v = (const dbl3 *) atom->v[0];
+  for (int k = 0; k < bodyp.n; k++) {
+    const int i = bodyp.data[k].s, j = bodyp.data[k].f;
+    const AtomState &si = st[i], &sj = st[j];
+    const double delx = si.x[0] - sj.x[0];
+    const double dely = si.x[1] - sj.x[1];
+    const double delz = si.x[2] - sj.x[2];
+    const double rsq = delx * delx + dely * dely + delz * delz;
+    const double fvisc =
+        (si.inv_n2 + sj.inv_n2) * mu_default * dw_over_r(rsq, inv_r, dwr_norm);
+    const double fx = fvisc * (v[i].x - v[j].x);
+    const double fy = fvisc * (v[i].y - v[j].y);
+    const double fz = fvisc * (v[i].z - v[j].z);
+    f[i].x += fx;
+    f[i].y += fy;
+    f[i].z += fz;
+    if (NEWTON || j < nlocal) {
+      f[j].x -= fx;
+      f[j].y -= fy;
+      f[j].z -= fz;
+    }
+    if (TALLY) ev_tally_xyz(i, j, nlocal, NEWTON, 0.0, 0.0, fx, fy, fz, delx, dely, delz);
   }
 }
 
@@ -461,22 +669,40 @@ void PairSPHAdami::grow_peratom()
   nmax = atom->nmax;
   memory->destroy(ndens);
   memory->destroy(press);
-  memory->destroy(pn2);
-  memory->destroy(inv_n2);
-  memory->destroy(vel);
   memory->destroy(adami);
   memory->destroy(density);
   memory->destroy(nsolid);
   memory->destroy(solid_fraction);
+  free(state);
   memory->create(ndens, nmax, "sph/adami:ndens");
   memory->create(nsolid, nmax, "sph/adami:nsolid");
   memory->create(solid_fraction, nmax, "sph/adami:solid_fraction");
   memory->create(press, nmax, "sph/adami:press");
-  memory->create(pn2, nmax, "sph/adami:pn2");
-  memory->create(inv_n2, nmax, "sph/adami:inv_n2");
-  memory->create(vel, nmax, 3, "sph/adami:vel");
   memory->create(adami, nmax, NSUM, "sph/adami:adami");
   memory->create(density, nmax, "sph/adami:density");
+  state = (AtomState *) aligned_alloc(alignof(AtomState), (size_t) nmax * sizeof(AtomState));
+  if (!state) error->one(FLERR, "Pair style sph/adami: out of memory for {} atoms", nmax);
+}
+
+/* ----------------------------------------------------------------------
+   per-thread accumulators for nt threads (none for one)
+------------------------------------------------------------------------- */
+
+void PairSPHAdami::grow_thread_arrays(int nt)
+{
+  if ((int) sf_pairs.size() < nt) {
+    sf_pairs.resize(nt);
+    solid_pairs.resize(nt);
+    body_pairs.resize(nt);
+  }
+  if (nt <= 1) return;
+  if (nmax_thr >= nmax && nthr_alloc >= nt) return;
+  memory->destroy(ndens_thr);
+  memory->destroy(force_thr);
+  nmax_thr = nmax;
+  nthr_alloc = nt;
+  memory->create(ndens_thr, (bigint) (nt - 1) * nmax_thr, "sph/adami:ndens_thr");
+  memory->create(force_thr, (bigint) (nt - 1) * 3 * nmax_thr, "sph/adami:force_thr");
 }
 
 /* ---------------------------------------------------------------------- */
@@ -695,6 +921,14 @@ void PairSPHAdami::init_style()
   if (rigid && !atom->molecule_flag)
     error->all(FLERR, "Pair style sph/adami: rigid yes needs molecule IDs (e.g. atom_style "
                "bond)");
+  // one viscosity for every fluid type: the force pass needs no type per pair
+  uniform_mu = 1;
+  mu_uniform = -1.0;
+  for (int t = 1; t <= atom->ntypes; t++) {
+    if (kind[t] != FLUID) continue;
+    if (mu_uniform < 0.0) mu_uniform = mu_type[t];
+    if (mu_type[t] != mu_uniform) uniform_mu = 0;
+  }
   neighbor->add_request(this);
 }
 
@@ -728,9 +962,9 @@ int PairSPHAdami::pack_forward_comm(int n, int *list, double *buf, int /*pbc_fla
     for (int k = 0; k < n; k++) {
       const int j = list[k];
       buf[m++] = press[j];
-      buf[m++] = vel[j][0];
-      buf[m++] = vel[j][1];
-      buf[m++] = vel[j][2];
+      buf[m++] = state[j].v[0];
+      buf[m++] = state[j].v[1];
+      buf[m++] = state[j].v[2];
     }
   }
   return m;
@@ -747,10 +981,10 @@ void PairSPHAdami::unpack_forward_comm(int n, int first, double *buf)
     for (int i = first; i < last; i++) {
       if (kind[type[i]] == SOLID) {
         press[i] = buf[m];
-        vel[i][0] = buf[m + 1];
-        vel[i][1] = buf[m + 2];
-        vel[i][2] = buf[m + 3];
-        pn2[i] = press[i] * inv_n2[i];
+        state[i].v[0] = buf[m + 1];
+        state[i].v[1] = buf[m + 2];
+        state[i].v[2] = buf[m + 3];
+        state[i].pn2 = press[i] * state[i].inv_n2;
       }
       m += 4;
     }
@@ -762,15 +996,16 @@ int PairSPHAdami::pack_reverse_comm(int n, int first, double *buf)
   int m = 0;
   const int last = first + n;
   if (comm_stage == COMM_DENSITY) {
-    for (int i = first; i < last; i++) {
-      buf[m++] = ndens[i];
-      buf[m++] = nsolid[i];
-    }
+    for (int i = first; i < last; i++) buf[m++] = ndens[i];
   } else {
+    // solid: the Adami sums (and the rigid fit); fluid: the solid neighbours' share
     int *type = atom->type;
+    const int nsum = rigid ? NSUM : RIGID0;
     for (int i = first; i < last; i++) {
-      const bool solid = kind[type[i]] == SOLID;
-      for (int k = 0; k < NSUM; k++) buf[m++] = solid ? adami[i][k] : 0.0;
+      if (kind[type[i]] == SOLID)
+        for (int k = 0; k < nsum; k++) buf[m++] = adami[i][k];
+      else
+        buf[m++] = nsolid[i];
     }
   }
   return m;
@@ -780,17 +1015,16 @@ void PairSPHAdami::unpack_reverse_comm(int n, int *list, double *buf)
 {
   int m = 0;
   if (comm_stage == COMM_DENSITY) {
-    for (int k = 0; k < n; k++) {
-      ndens[list[k]] += buf[m++];
-      nsolid[list[k]] += buf[m++];
-    }
+    for (int k = 0; k < n; k++) ndens[list[k]] += buf[m++];
   } else {
     int *type = atom->type;
+    const int nsum = rigid ? NSUM : RIGID0;
     for (int k = 0; k < n; k++) {
       const int j = list[k];
       if (kind[type[j]] == SOLID)
-        for (int c = 0; c < NSUM; c++) adami[j][c] += buf[m + c];
-      m += NSUM;
+        for (int c = 0; c < nsum; c++) adami[j][c] += buf[m++];
+      else
+        nsolid[j] += buf[m++];
     }
   }
 }
@@ -841,7 +1075,19 @@ void *PairSPHAdami::extract_peratom(const char *name, int &ncol)
 double PairSPHAdami::memory_usage()
 {
   double bytes = Pair::memory_usage();
-  bytes += (double) nmax * (7 + 3 + NSUM) * sizeof(double);
-  bytes += (double) sf_pairs.capacity() * sizeof(SolidFluidPair);
+  bytes += (double) nmax * (5 + NSUM) * sizeof(double) + (double) nmax * sizeof(AtomState);
+  bytes += (double) (nthr_alloc > 1 ? nthr_alloc - 1 : 0) * nmax_thr * 4 * sizeof(double);
+  for (const auto *buffers : {&sf_pairs, &solid_pairs, &body_pairs})
+    for (const auto &b : *buffers) bytes += (double) b.data.capacity() * sizeof(KernelPair);
   return bytes;
+}
+
+/* ---------------------------------------------------------------------- */
+
+PairSPHAdamiOMP::PairSPHAdamiOMP(LAMMPS *lmp) : PairSPHAdami(lmp) {}
+
+void PairSPHAdamiOMP::compute(int eflag, int vflag)
+{
+  nthreads = comm->nthreads;
+  PairSPHAdami::compute(eflag, vflag);
 }

@@ -72,32 +72,74 @@ class PairSPHAdami : public Pair {
   int nmax;
   double *ndens;      // number density n_i = sum_j W_ij (self included)
   double *press;      // fluid: Tait pressure; solid: Adami fictitious pressure p*
-  double *pn2;        // p_i / n_i^2
-  double *inv_n2;     // 1 / n_i^2
-  double **vel;       // fluid: velocity; solid: Adami fictitious velocity v*
   double **adami;     // solid sums (see NSUM in the .cpp)
   double *density;    // rho_i = m_i n_i, filled on request for output
   double *nsolid;     // sum of W over solid neighbours (self included for solid atoms)
   double *solid_fraction;    // nsolid / ndens, filled on request for output
 
-  // solid-fluid pairs found in the density pass, reused for the Adami sums
-  struct SolidFluidPair {
+  // what the force pass reads of atom j, in one cache line: position, velocity (fluid) or
+  // Adami's v* (solid), p/n^2 with p* for a solid, 1/n^2
+  struct alignas(64) AtomState {
+    double x[3];
+    double v[3];
+    double pn2;
+    double inv_n2;
+  };
+  AtomState *state;
+
+  // pairs found in the density pass and reused, with their W: solid-fluid pairs from the
+  // lists of fluid atoms (sf_pairs) and of solid atoms (solid_pairs; the force pass takes a
+  // solid's forces from these instead of its list) for the Adami sums and the solid
+  // fraction; pairs of atoms of one body (rigid-motion fit, viscous couples)
+  struct KernelPair {
     int s, f;
     double w;
   };
-  std::vector<SolidFluidPair> sf_pairs;
+  struct PairBuffer {
+    std::vector<KernelPair> data;
+    int n = 0;
+    void reserve_more(int extra)
+    {
+      if (n + extra > (int) data.size()) data.resize(2 * (size_t) (n + extra));
+    }
+  };
+
+  // threads: the /omp variant sets nthreads from 'package omp'; the plain style runs the
+  // same functions with one thread. Thread t > 0 accumulates into its own arrays, summed
+  // into the atoms' arrays afterwards.
+  int nthreads;
+  int nmax_thr, nthr_alloc;
+  double *ndens_thr;    // (nthreads - 1) x nmax
+  double *force_thr;    // (nthreads - 1) x nmax x 3
+  std::vector<PairBuffer> sf_pairs, solid_pairs, body_pairs;    // one per thread
+  std::vector<int> split_density, split_force;    // ilist range of each thread per pass
+  int uniform_mu;       // every fluid type has the same viscosity mu_uniform: the force pass
+  double mu_uniform;    // needs no type per pair
 
   int comm_stage;
 
   void allocate();
   void grow_peratom();
+  void grow_thread_arrays(int nt);
   void resolve_types();
   double parse_number(const char *keyword, const char *value, bool positive);
-  void density_pass();
+  template <int NEWTON>
+  void density_range(int iifrom, int iito, double *nd, PairBuffer &sfp, PairBuffer &solidp,
+                     PairBuffer &bodyp);
   void equation_of_state(int first, int last);
-  void adami_pass();
-  void force_pass(int eflag, int vflag);
+  void adami_pass(int nt);
+  void balance(int nt, bool fluid_only, std::vector<int> &bounds);
+  template <int NEWTON, int TALLY, int UNIFORM_MU>
+  void force_range(int iifrom, int iito, double *fr, const PairBuffer &solidp,
+                   const PairBuffer &bodyp);
   static void rigid_rotation(const double *fit, double *omega);
+};
+
+//! sph/adami/omp: the same passes run by the threads of 'package omp' (comm->nthreads)
+class PairSPHAdamiOMP : public PairSPHAdami {
+ public:
+  PairSPHAdamiOMP(class LAMMPS *);
+  void compute(int, int) override;
 };
 
 }    // namespace LAMMPS_NS

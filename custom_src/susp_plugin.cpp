@@ -26,6 +26,16 @@ static Pair *repulsion_exp_creator(LAMMPS *lmp)
   return new PairRepulsionExp(lmp);
 }
 
+static Pair *sph_adami_omp_creator(LAMMPS *lmp)
+{
+  return new PairSPHAdamiOMP(lmp);
+}
+
+static Pair *repulsion_exp_omp_creator(LAMMPS *lmp)
+{
+  return new PairRepulsionExpOMP(lmp);
+}
+
 extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
 {
   auto register_plugin = (susp_regfunc) regfunc;
@@ -43,5 +53,16 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "repulsion/exp";
   plugin.info = "lammps-susp repulsion/exp: exponential contact repulsion between bodies";
   plugin.creator.v1 = (susp_factory1 *) &repulsion_exp_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  // OpenMP variants, chosen by '-sf omp' or by name; threads from 'package omp N'
+  plugin.name = "sph/adami/omp";
+  plugin.info = "lammps-susp sph/adami/omp: sph/adami on OpenMP threads";
+  plugin.creator.v1 = (susp_factory1 *) &sph_adami_omp_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.name = "repulsion/exp/omp";
+  plugin.info = "lammps-susp repulsion/exp/omp: repulsion/exp on OpenMP threads";
+  plugin.creator.v1 = (susp_factory1 *) &repulsion_exp_omp_creator;
   (*register_plugin)(&plugin, lmp);
 }

@@ -10,7 +10,27 @@
 #include <cstdlib>
 #include <string>
 
+#if defined(_OPENMP)
+#include <omp.h>
+#endif
+
 namespace LAMMPS_NS {
+
+//! the layout of LAMMPS's per-atom x, v, f arrays (one contiguous block of 3 doubles per atom)
+struct dbl3 {
+  double x, y, z;
+};
+
+//! number of the calling thread inside an OpenMP parallel region, 0 outside or without OpenMP
+inline int susp_thread_id()
+{
+#if defined(_OPENMP)
+  return omp_get_thread_num();
+#else
+  return 0;
+#endif
+}
+
 namespace SuspUtils {
 
   //! a finite number from an argument; the error names the style, the argument and the value

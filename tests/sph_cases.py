@@ -68,20 +68,23 @@ def support():
     return 3.4 * PARAMS["dx"]
 
 
-def pair_style_command(rigid: bool = False) -> str:
+def pair_style_command(rigid: bool = False, omp: bool = False) -> str:
     p = PARAMS
     g = " ".join(repr(x) for x in p["gravity"])
-    return (f"pair_style sph/adami fluid {FLUID} {FLUID2} solid {SOLID} rho0 {p['rho0']} "
+    return (f"pair_style sph/adami{'/omp' if omp else ''} fluid {FLUID} {FLUID2} solid {SOLID} rho0 {p['rho0']} "
             f"c {p['c']} mu {p['mu']} cutoff {support()!r} p0 {p['p0']} gravity {g}"
             + (" rigid yes" if rigid else ""))
 
 
-def setup_lammps(lmp, config, newton="on"):
-    """Load a configuration into a LAMMPS instance and compute forces (run 0)."""
+def setup_lammps(lmp, config, newton="on", threads=0):
+    """Load a configuration into a LAMMPS instance and compute forces (run 0); with
+    ``threads``, by sph/adami/omp on that many OpenMP threads."""
     (xlo, xhi), (ylo, yhi), (zlo, zhi) = config["box"]
     pbc = " ".join("p" if p else "f" for p in config["periodic"])
     n = len(config["x"])
     rigid = config.get("omega") is not None
+    if threads:
+        lmp.command(f"package omp {threads}")
     lmp.commands_string(f"""
 units si
 atom_style {'bond' if rigid else 'atomic'}
@@ -99,12 +102,12 @@ mass * {mass()!r}
         lmp.command("group body id " + " ".join(map(str, ids)))
         lmp.command("set group body mol 1")
     lmp.commands_string(f"""
-{pair_style_command(rigid)}
+{pair_style_command(rigid, omp=bool(threads))}
 pair_coeff * *
 pair_coeff {FLUID2} {FLUID2} viscosity {PARAMS['mu2']}
 comm_modify vel yes
 neighbor {0.3 * PARAMS['dx']} bin
-fix fields all pair 1 sph/adami number_density 0 pressure 0 solid_fraction 0
+fix fields all pair 1 sph/adami{'/omp' if threads else ''} number_density 0 pressure 0 solid_fraction 0
 run 0 post no
 """)
 

@@ -20,9 +20,9 @@ from conftest import mpirun_command
 HERE = Path(__file__).resolve().parent
 
 
-def _compute(new_lammps, config, newton="on"):
+def _compute(new_lammps, config, newton="on", threads=0):
     lmp = new_lammps()
-    sph_cases.setup_lammps(lmp, config, newton)
+    sph_cases.setup_lammps(lmp, config, newton, threads)
     return sph_cases.lammps_fields(lmp)
 
 
@@ -98,6 +98,17 @@ def test_newton_pair_on_and_off_agree(new_lammps, config):
     off = _compute(new_lammps, config, "off")
     for key in ("f", "n", "p"):
         assert _rel(off[key], on[key]) < 1e-10
+
+
+@pytest.mark.parametrize("newton", ["on", "off"])
+@pytest.mark.parametrize("rigid", [False, True], ids=["walls", "rigid-body"])
+def test_openmp_threads_give_the_plain_style_to_round_off(new_lammps, newton, rigid):
+    """sph/adami/omp on 2 threads against sph/adami: only the order of the sums differs."""
+    config = sph_cases.channel_config(omega=(30.0, -20.0, 50.0) if rigid else None)
+    plain = _compute(new_lammps, config, newton)
+    threaded = _compute(new_lammps, config, newton, threads=2)
+    for key in ("f", "n", "p", "solid_fraction"):
+        assert _rel(threaded[key], plain[key]) < 1e-12, key
 
 
 def test_regression_against_stored_reference(new_lammps):

@@ -102,3 +102,45 @@ def test_needs_molecule_ids(new_lammps):
         lmp.commands_string("units si\natom_style atomic\nregion box block 0 1 0 1 0 1\n"
                             "create_box 1 box\nmass 1 1\ncreate_atoms 1 single 0.5 0.5 0.5\n"
                             f"pair_style repulsion/exp\npair_coeff 1 1 {F0} {TAU} {D0} {RC}\nrun 0")
+
+
+def many_particles(new_lammps, threads, newton):
+    """400 particles of 40 bodies at random in a periodic box, most within the cut-off of
+    particles of other bodies; forces (by atom ID) and energy."""
+    rng = np.random.default_rng(3)
+    n = 400
+    x = rng.uniform(0.0, 0.01, size=(n, 3))
+    lmp = new_lammps()
+    if threads:
+        lmp.command(f"package omp {threads}")
+    lmp.commands_string(f"""
+units si
+atom_style bond
+atom_modify map array
+newton {newton}
+boundary p p p
+region box block 0 0.01 0 0.01 0 0.01
+create_box 1 box
+mass 1 1e-6
+""")
+    lmp.create_atoms(n, list(range(1, n + 1)), [1] * n, x.ravel().tolist())
+    lmp.commands_list([f"set atom {k + 1} mol {k % 40 + 1}" for k in range(n)])
+    lmp.commands_string(f"""
+pair_style repulsion/exp{'/omp' if threads else ''}
+pair_coeff 1 1 {F0} {TAU} {D0} {RC}
+thermo_style custom step pe
+thermo_modify norm no
+run 0 post no
+""")
+    nlocal = lmp.extract_global("nlocal")
+    order = np.argsort(lmp.numpy.extract_atom("id")[:nlocal])
+    return lmp.numpy.extract_atom("f")[:nlocal][order].copy(), lmp.get_thermo("pe")
+
+
+@pytest.mark.parametrize("newton", ["on", "off"])
+def test_openmp_threads_give_the_plain_style_to_round_off(new_lammps, newton):
+    f1, e1 = many_particles(new_lammps, 0, newton)
+    f2, e2 = many_particles(new_lammps, 2, newton)
+    assert np.abs(f1).max() > 0.0 and e1 > 0.0
+    assert np.abs(f2 - f1).max() < 1e-12 * np.abs(f1).max()
+    assert e2 == pytest.approx(e1, rel=1e-12)
