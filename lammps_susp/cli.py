@@ -19,6 +19,7 @@ EPILOG = {
   lammps-susp run                               small built-in Couette flow, a few seconds
   lammps-susp run scene.toml -o out/couette     run a scene into out/couette
   lammps-susp run scene.toml -o out/c --np 2    the same on 2 MPI ranks
+  lammps-susp run scene.toml -o out/c --threads 2  on 2 OpenMP threads (/omp styles)
   lammps-susp run scene.toml -o out/c --resume  continue it after Ctrl-C or a crash
 """,
     "render": """examples:
@@ -79,6 +80,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("scene", nargs="?", help=scene_help)
     p.add_argument("-o", "--output", help="output folder (default: a new runs/NAME-NNN)")
     p.add_argument("--np", type=_positive_int, default=1, help="MPI ranks (default 1)")
+    p.add_argument("--threads", type=_positive_int, default=1,
+                   help="OpenMP threads per rank (default 1): the /omp styles")
     p.add_argument("--overwrite", action="store_true",
                    help="replace the results of an earlier run in the output folder")
     p.add_argument("--resume", action="store_true",
@@ -188,7 +191,7 @@ def _cmd_run(args) -> int:
     if args.resume and args.overwrite:
         raise SceneError("--resume and --overwrite contradict each other: choose one")
     out = Path(args.output) if args.output else _default_output(plan.scene.name)
-    result = run(plan.scene, out, np=args.np, overwrite=args.overwrite,
+    result = run(plan.scene, out, np=args.np, threads=args.threads, overwrite=args.overwrite,
                  progress=not args.no_progress, resume=args.resume)
     s = result.summary
     print(f"{s['scene']}: {s['n_steps']} steps of {s['dt']:.4g} s, {s['n_particles']['total']} "

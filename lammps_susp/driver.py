@@ -117,6 +117,10 @@ def execute(out: str | Path, progress: bool = True, finalize_mpi: bool = False,
     from lammps import lammps
 
     args = ["-nocite", "-screen", "none", "-log", "none", "-var", "out", str(out)]
+    threads = int(job.get("threads", 1))
+    if threads > 1:
+        # the /omp variants of every style that has one (ours and LAMMPS's), N threads each
+        args += ["-sf", "omp", "-pk", "omp", str(threads)]
     if resume:
         state = outputs.read_json(out / outputs.PROGRESS)
         args += ["-var", "restart", str(out / state["restart"])]

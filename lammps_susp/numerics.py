@@ -34,7 +34,14 @@ from .geometry import Geometry
 from .scene import Scene
 
 DENSITY_VARIATION = 0.01  #: delta: target relative density variation
-SKIN_FACTOR = 0.3  #: neighbour skin in lattice spacings
+#: neighbour skin in lattice spacings: s = sqrt(SKIN_COST_RATIO * d), d = u dt / dx the
+#: expected displacement per step, which minimises (extra list entries) + (rebuilds): a skin s
+#: costs about A s per step in list entries beyond the support and a rebuild B every
+#: s / (2 d) steps (LAMMPS rebuilds once an atom moved s/2), so s_opt = sqrt(2 B d / A);
+#: measured A = 32 ms, B = 68 ms per step and lattice spacing at 34 200 atoms
+#: (benchmarks/LOG.md). Clamped to [SKIN_MIN, SKIN_MAX].
+SKIN_COST_RATIO = 4.25
+SKIN_MIN, SKIN_MAX = 0.1, 1.0
 CONTACT_RANGE = 0.5  #: default 1/tau in lattice spacings
 CONTACT_CUTOFF = 5.0  #: the contact force is cut off at s = CONTACT_CUTOFF / tau
 BACKGROUND_PRESSURE_FACTOR = 0.05  #: p0 = factor * rho0 c^2
@@ -91,6 +98,12 @@ class ContactParameters:
     force_scale: float  #: F_c = F0 tau, the force at gap 1/tau is 0.58 F_c [N]
     walls: bool
     reason: str
+
+
+def neighbour_skin(displacement: float) -> float:
+    """Neighbour skin in lattice spacings for an expected displacement per step (in lattice
+    spacings): the cheapest balance of list length against rebuilds (see SKIN_COST_RATIO)."""
+    return min(SKIN_MAX, max(SKIN_MIN, math.sqrt(SKIN_COST_RATIO * displacement)))
 
 
 def reference_velocity(scene: Scene) -> float:
@@ -180,7 +193,7 @@ def choose_numerics(scene: Scene, geometry: Geometry) -> Numerics:
         restart_outputs = max(1, round(run.restart_interval / (output_every * dt)))
     else:
         restart_outputs = max(1, math.ceil(n_steps / output_every / DEFAULT_RESTARTS))
-    skin = SKIN_FACTOR * geometry.spacing
+    skin = neighbour_skin(reference_velocity(scene) * dt / geometry.spacing) * geometry.spacing
     comm_cutoff = None
     if geometry.bodies:
         # fix rigid/small needs every atom of a body within the ghost cutoff of the body's

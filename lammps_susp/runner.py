@@ -87,9 +87,10 @@ def _package_version() -> str:
     return __version__
 
 
-def run(scene: Scene | str | Path, out: str | Path, *, np: int = 1, overwrite: bool = False,
-        progress: bool = True, resume: bool = False) -> RunResult:
-    """Simulate a scene into the folder ``out`` with ``np`` MPI ranks.
+def run(scene: Scene | str | Path, out: str | Path, *, np: int = 1, threads: int = 1,
+        overwrite: bool = False, progress: bool = True, resume: bool = False) -> RunResult:
+    """Simulate a scene into the folder ``out`` with ``np`` MPI ranks of ``threads`` OpenMP
+    threads each (threads > 1: the /omp styles, LAMMPS's -sf omp -pk omp N).
 
     Raises SceneError for a bad scene or one that cannot be stable (lammps_susp.check),
     OutputExistsError when ``out`` holds an earlier run (unless ``overwrite``), LammpsRunError
@@ -97,6 +98,9 @@ def run(scene: Scene | str | Path, out: str | Path, *, np: int = 1, overwrite: b
     """
     if not isinstance(np, int) or isinstance(np, bool) or np < 1:
         raise SceneError(f"number of MPI ranks must be a whole number >= 1, got {np!r}")
+    if not isinstance(threads, int) or isinstance(threads, bool) or threads < 1:
+        raise SceneError(f"number of OpenMP threads must be a whole number >= 1, got "
+                         f"{threads!r}")
     plan = prepare(scene)
     report = assess(plan, np)
     require_stable(plan, report)
@@ -113,7 +117,8 @@ def run(scene: Scene | str | Path, out: str | Path, *, np: int = 1, overwrite: b
         outputs.write_json(out / outputs.JOB, {**job_description(plan),
                                                "warnings": report.warnings,
                                                "monitors": monitors(plan),
-                                               "restart_every": plan.numerics.restart_every})
+                                               "restart_every": plan.numerics.restart_every,
+                                               "threads": threads})
 
     progress = progress and sys.stderr.isatty()
     if np == 1:

@@ -101,6 +101,16 @@ def test_two_ranks_give_the_serial_profile(serial, tmp_path):
     assert np.abs(a.vx - b.vx).max() <= 1e-10 * 0.01
 
 
+def test_two_openmp_threads_give_the_serial_profile(serial, tmp_path):
+    """--threads 2: sph/adami/omp and LAMMPS's /omp fixes; only summation order differs."""
+    result = run(scene_from_dict(SMALL), tmp_path / "t2", threads=2, progress=False)
+    assert result.summary["threads"] == 2 and result.summary["status"] == "ok"
+    assert "sph/adami/omp" in (result.out / "log.lammps").read_text()
+    a, b = serial.profile(), result.profile()
+    assert a.shape == b.shape
+    assert np.abs(a.vx - b.vx).max() <= 1e-10 * 0.01
+
+
 def test_cli_run_without_scene_runs_the_builtin_couette(tmp_path):
     proc = run_cli("run", "--no-progress", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr

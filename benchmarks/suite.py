@@ -1,0 +1,214 @@
+"""Benchmark suite of lammps-susp: every figure issue 5 asks for, in one invocation.
+
+    python benchmarks/suite.py              # about 6 minutes on a 2-core machine
+    python benchmarks/suite.py --quick      # smaller sizes and fewer steps, a smoke test
+
+1. Speed against LAMMPS's built-in sph/taitwater/morris on the same Couette scene and cores
+   (30^3 lattice sites, support 3.4 lattice spacings, the built-in's U/c = 0.05 and
+   U dt/dx = 0.005): atom-steps/s of each and their ratio on 1 and 2 MPI ranks and on 1 and
+   2 OpenMP threads (-sf omp -pk omp N; the built-in has no /omp variant, so only its
+   neighbour build is threaded). Ours runs with the skin lammps-susp chooses and, for
+   reference, with the built-in's 0.3 lattice spacings.
+2. Cost per atom-step of sph/adami (1 rank) at about 10k, 30k, 100k and 300k atoms, with the
+   peak memory (resident set of the process, and LAMMPS's own count) per particle.
+3. The paper's four-sphere suspension (Table 2, examples/suspension-4-spheres.toml) at a
+   reduced resolution with 0, 1 and 4 bodies: cost per atom-step and the shares of pair,
+   neighbour, communication and fix (rigid-body) time in LAMMPS's timing breakdown.
+
+All figures are LAMMPS's own "Loop time" (setup excluded); the machine is printed first.
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import os
+import re
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+import couette_speed as cs  # noqa: E402  (the shared helpers)
+
+from lammps_susp import scene_from_dict  # noqa: E402
+from lammps_susp.plan import prepare  # noqa: E402
+from lammps_susp.render import render_input  # noqa: E402
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python 3.10
+    import tomli as tomllib
+
+MEMORY = re.compile(r"Per MPI rank memory allocation \(min/avg/max\) = ([\d.]+) \| ([\d.]+) \|")
+SECTION = re.compile(r"^(Pair|Bond|Neigh|Comm|Output|Modify|Other)\s*\|(.*)$", re.M)
+EXAMPLE = HERE.parent / "examples" / "suspension-4-spheres.toml"
+
+
+def run_measured(cmd: list[str], workdir: Path) -> dict:
+    """One lmp run: the parsed log, its timing breakdown and the peak resident memory."""
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    with open(workdir / "stdout.txt", "w") as out:
+        proc = subprocess.Popen(cmd, cwd=workdir, env=env, stdout=out, stderr=subprocess.STDOUT)
+        _, status, usage = os.wait4(proc.pid, 0)
+    text = (workdir / "stdout.txt").read_text()
+    if os.waitstatus_to_exitcode(status) != 0:
+        raise RuntimeError(f"{' '.join(cmd)} failed:\n{text[-3000:]}")
+    result = cs.parse_log(text)
+    result["rss_mb"] = usage.ru_maxrss / 1024.0
+    mem = MEMORY.findall(text)
+    result["lammps_mb"] = float(mem[-1][1]) if mem else float("nan")
+    shares = {}
+    for name, row in SECTION.findall(text):
+        cols = [c.strip() for c in row.split("|")]
+        shares[name] = float(cols[-1]) if cols[-1] else 0.0
+    result["shares"] = shares
+    return result
+
+
+def best(fn, repeat: int):
+    return max((fn() for _ in range(repeat)), key=lambda r: r["rate"])
+
+
+def couette_scene(size: int, steps: int, skin: float | None = None) -> str:
+    """Our Couette input with the built-in's dimensionless numbers (see the module doc)."""
+    dx, dt, c = 1.0e-3, 1.0e-4, 1.0
+    u = 0.05 * c  # U/c = 0.05, U dt/dx = 0.005 as in in.couette-builtin
+    height = size * dx
+    nu = u * height / 3.0  # Re = U H / nu = 3 as in the built-in (0.5 * 30 / 5)
+    scene = scene_from_dict({
+        "scene": {"name": "bench"},
+        "domain": {"lx": size * dx, "ly": size * dx, "height": height, "resolution": size},
+        "fluid": {"density": 1000.0, "viscosity": 1000.0 * nu, "sound_speed": c,
+                  "initial_velocity": "couette"},
+        "walls": {"speed": u},
+        "run": {"end_time": steps * dt, "dt": dt, "output_interval": steps * dt},
+    })
+    text = render_input(prepare(scene))
+    if skin is not None:
+        text = re.sub(r"^neighbor\s+\S+ bin", f"neighbor        {skin * dx!r} bin", text,
+                      flags=re.M)
+    return text
+
+
+def ours(workdir: Path, size: int, steps: int, ranks=1, threads=0, skin=None) -> dict:
+    (workdir / "in.ours").write_text(couette_scene(size, steps, skin))
+    cmd = cs.lmp_command(ranks) + ["-in", "in.ours", "-nocite", "-log", "none"]
+    if threads:
+        cmd += ["-sf", "omp", "-pk", "omp", str(threads)]
+    return run_measured(cmd, workdir)
+
+
+def builtin(workdir: Path, size: int, steps: int, ranks=1, threads=0) -> dict:
+    variables = {"L": size, "H": size, "R": 0, "vest": 0, "wallmode": "sph", "nrun": steps,
+                 "thermo": steps}
+    cmd = cs.lmp_command(ranks) + ["-in", str(HERE / "in.couette-builtin"), "-nocite", "-log",
+                                   "none"] + [x for k, v in variables.items()
+                                              for x in ("-var", k, str(v))]
+    if threads:
+        cmd += ["-sf", "omp", "-pk", "omp", str(threads)]
+    return run_measured(cmd, workdir)
+
+
+def part_speed(work: Path, size: int, steps: int, repeat: int) -> None:
+    print(f"## 1. Couette {size}^3 lattice sites, {steps} steps, best of {repeat}\n")
+    print(f"{'cores':<16} {'style':<34} {'atoms':>7} {'neigh/atom':>10} {'M atom-steps/s':>15}")
+    cases = [("1 rank", {"ranks": 1}), ("2 ranks", {"ranks": 2}),
+             ("1 rank 1 thread", {"threads": 1}), ("1 rank 2 threads", {"threads": 2})]
+    rates = {}
+    for label, kw in cases:
+        ref = best(lambda: builtin(work, size, steps, **kw), repeat)
+        own = best(lambda: ours(work, size, steps, **kw), repeat)
+        name = "sph/adami" + ("/omp" if kw.get("threads") else "")
+        for style, r in (("sph/taitwater/morris", ref), (name, own)):
+            print(f"{label:<16} {style:<34} {r['atoms']:>7} {r['neighs']:>10.1f} "
+                  f"{r['rate'] / 1e6:>15.3f}")
+        print(f"{label:<16} {'ratio ours/built-in':<34} {'':>7} {'':>10} "
+              f"{own['rate'] / ref['rate']:>15.2f}")
+        rates[label] = own["rate"]
+    same_skin = best(lambda: ours(work, size, steps, skin=0.3), repeat)
+    print(f"{'1 rank':<16} {'sph/adami, skin 0.3 dx (built-in)':<34} {same_skin['atoms']:>7} "
+          f"{same_skin['neighs']:>10.1f} {same_skin['rate'] / 1e6:>15.3f}")
+    print(f"\n2 threads / 1 thread (sph/adami/omp): "
+          f"{rates['1 rank 2 threads'] / rates['1 rank 1 thread']:.2f}\n")
+
+
+def part_scaling(work: Path, sizes: list[int], budget: float) -> None:
+    print("## 2. Cost per atom-step and memory against size (sph/adami, 1 rank)\n")
+    print(f"{'lattice':>8} {'atoms':>8} {'steps':>6} {'us/atom-step':>13} {'rel. to 2nd':>11} "
+          f"{'peak RSS MB':>12} {'LAMMPS MB':>10}")
+    rows = []
+    for size in sizes:
+        atoms = size * size * (size + 8)
+        steps = max(20, int(budget / atoms))
+        r = ours(work, size, steps)
+        rows.append((size, r, steps))
+    ref = 1e6 / rows[1][1]["rate"] if len(rows) > 1 else 1e6 / rows[0][1]["rate"]
+    for size, r, steps in rows:
+        cost = 1e6 / r["rate"]
+        print(f"{size:>6}^3 {r['atoms']:>8} {steps:>6} {cost:>13.3f} {cost / ref:>11.2f} "
+              f"{r['rss_mb']:>12.1f} {r['lammps_mb']:>10.1f}")
+    (s0, r0, _), (s1, r1, _) = rows[0], rows[-1]
+    slope = (r1["rss_mb"] - r0["rss_mb"]) * 1024 * 1024 / (r1["atoms"] - r0["atoms"])
+    own = r1["lammps_mb"] * 1024 * 1024 / r1["atoms"]
+    print(f"\nmemory per particle: {slope:.0f} B (growth of the peak resident set from "
+          f"{r0['atoms']} to {r1['atoms']} atoms); {own:.0f} B (LAMMPS's count at "
+          f"{r1['atoms']} atoms, ghosts included)\n")
+
+
+def suspension_input(resolution: int, bodies: int, steps: int) -> str:
+    data = tomllib.loads(EXAMPLE.read_text())
+    data["domain"]["resolution"] = resolution
+    data["bodies"] = copy.deepcopy(data.get("bodies", []))[:bodies]
+    if not data["bodies"]:
+        del data["bodies"]
+    dt = prepare(scene_from_dict(data)).numerics.dt
+    data["run"] = {"end_time": steps * dt, "dt": dt, "output_interval": steps * dt}
+    return render_input(prepare(scene_from_dict(data)))
+
+
+def part_bodies(work: Path, resolution: int, steps: int) -> None:
+    print(f"## 3. Four-sphere suspension (paper Table 2) at resolution {resolution}, "
+          f"{steps} steps, 1 rank\n")
+    names = ("Pair", "Neigh", "Comm", "Modify", "Output", "Other")
+    print(f"{'bodies':>6} {'atoms':>8} {'us/atom-step':>13} {'no output':>10} {'vs 0':>6} "
+          + " ".join(f"{n + ' %':>8}" for n in names))
+    base = None
+    for n in (0, 1, 4):
+        (work / "in.susp").write_text(suspension_input(resolution, n, steps))
+        r = run_measured(cs.lmp_command(1) + ["-in", "in.susp", "-nocite", "-log", "none",
+                                              "-var", "out", str(work)], work)
+        cost = 1e6 / r["rate"]
+        # the one dump at the end is the same for all three: compared without it
+        bare = cost * (1.0 - r["shares"].get("Output", 0.0) / 100.0)
+        base = base or bare
+        print(f"{n:>6} {r['atoms']:>8} {cost:>13.3f} {bare:>10.3f} {bare / base:>6.2f} "
+              + " ".join(f"{r['shares'].get(k, 0.0):>8.1f}" for k in names))
+    print("\n('no output': without the Output share, the final dump of all atoms; 'vs 0' compares"
+          " that;\n Modify holds fix rigid/small, the wall motion and the output averages)\n")
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="small sizes, a smoke test")
+    parser.add_argument("--repeat", type=int, default=2, help="best of N in part 1")
+    args = parser.parse_args(argv)
+    print(f"machine: {cs.machine()}\n")
+    with tempfile.TemporaryDirectory() as tmp:
+        work = Path(tmp)
+        if args.quick:
+            part_speed(work, 16, 20, 1)
+            part_scaling(work, [12, 16, 20], 2e5)
+            part_bodies(work, 20, 10)
+        else:
+            part_speed(work, 30, 200, args.repeat)
+            part_scaling(work, [20, 30, 45, 65], 4e6)
+            part_bodies(work, 30, 100)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
