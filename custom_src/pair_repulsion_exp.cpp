@@ -80,7 +80,11 @@ void PairRepulsionExp::compute(int eflag, int vflag)
   // per-pair tallies (per-atom energy or virial, virial without the f.r shortcut) in one
   // thread; the global energy is summed per thread
   const int tally = vflag_either || eflag_atom;
+#if defined(_OPENMP)
   const int nt = (tally || inum < 2 * nthreads) ? 1 : nthreads;
+#else
+  const int nt = 1;    // built without OpenMP: the parallel blocks below run once
+#endif
   if (nt > 1 && (nmax_thr < atom->nmax || nthr_alloc < nt)) {
     memory->destroy(force_thr);
     nmax_thr = atom->nmax;

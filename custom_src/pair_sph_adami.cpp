@@ -147,7 +147,11 @@ void PairSPHAdami::compute(int eflag, int vflag)
   // per-pair virial (per-atom virial or no f.r shortcut) is tallied by one thread; the
   // style has no energy, so energy requests need no tally
   const int tally = vflag_either;
+#if defined(_OPENMP)
   const int nt = (tally || inum < 2 * nthreads) ? 1 : nthreads;
+#else
+  const int nt = 1;    // built without OpenMP: the parallel blocks below run once
+#endif
   grow_thread_arrays(nt);
   // threads share the list by work (list lengths), not by atom count
   balance(nt, false, split_density);
