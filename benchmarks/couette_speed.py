@@ -2,8 +2,10 @@
 
 Both run through the environment's ``lmp`` (under the mpich wheel's mpirun for several ranks)
 on a channel of ``--size`` lattice sites in x, y and across the gap, kernel support 3.4
-lattice spacings, neighbour skin 0.3 lattice spacings; the figure of merit is LAMMPS's own
-"Loop time": atom-steps/s = steps * atoms / loop time, best of ``--repeat`` runs.
+lattice spacings, with the built-in's U/c = 0.05, U dt/dx = 0.005 and Re = 3; the built-in
+at its skin of 0.3 lattice spacings, ours at the skin lammps-susp chooses. The figure of
+merit is LAMMPS's own "Loop time": atom-steps/s = steps * atoms / loop time, best of
+``--repeat`` runs.
 
     python benchmarks/couette_speed.py                 # 1 and 2 ranks, 30^3 lattice
     python benchmarks/couette_speed.py --ranks 1 2 4 --steps 400
@@ -31,6 +33,8 @@ from lammps_susp.render import render_input
 HERE = Path(__file__).resolve().parent
 LOOP = re.compile(r"Loop time of ([\d.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
 NEIGHS = re.compile(r"Ave neighs/atom = ([\d.eE+-]+)")
+MEMORY = re.compile(r"Per MPI rank memory allocation \(min/avg/max\) = ([\d.]+) \| ([\d.]+) \|")
+SECTION = re.compile(r"^(Pair|Bond|Neigh|Comm|Output|Modify|Other)\s*\|(.*)$", re.M)
 
 
 def machine() -> str:
@@ -66,33 +70,62 @@ def parse_log(text: str) -> dict:
 
 
 def run_lmp(cmd: list[str], workdir: Path) -> dict:
+    """One lmp run (one OpenMP thread unless -pk omp says otherwise): the parsed log, LAMMPS's
+    timing shares (%) and memory count (MB per rank), and the peak resident memory (MB)."""
     env = dict(os.environ, OMP_NUM_THREADS="1")
-    proc = subprocess.run(cmd, cwd=workdir, env=env, capture_output=True, text=True)
-    if proc.returncode != 0:
-        raise RuntimeError(f"{' '.join(cmd)} failed:\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}")
-    return parse_log(proc.stdout)
+    with open(workdir / "stdout.txt", "w") as out:
+        proc = subprocess.Popen(cmd, cwd=workdir, env=env, stdout=out, stderr=subprocess.STDOUT)
+        _, status, usage = os.wait4(proc.pid, 0)
+    text = (workdir / "stdout.txt").read_text()
+    if os.waitstatus_to_exitcode(status) != 0:
+        raise RuntimeError(f"{' '.join(cmd)} failed:\n{text[-3000:]}")
+    result = parse_log(text)
+    result["rss_mb"] = usage.ru_maxrss / 1024.0
+    mem = MEMORY.findall(text)
+    result["lammps_mb"] = float(mem[-1][1]) if mem else float("nan")
+    result["shares"] = {name: float(row.split("|")[-1].strip() or 0.0)
+                        for name, row in SECTION.findall(text)}
+    return result
 
 
-def builtin(ranks: int, size: int, steps: int, workdir: Path) -> dict:
+def omp_args(threads: int) -> list[str]:
+    return ["-sf", "omp", "-pk", "omp", str(threads)] if threads else []
+
+
+def builtin(ranks: int, size: int, steps: int, workdir: Path, threads: int = 0) -> dict:
     variables = {"L": size, "H": size, "R": 0, "vest": 0, "wallmode": "sph", "nrun": steps,
                  "thermo": steps}
     args = [x for k, v in variables.items() for x in ("-var", k, str(v))]
     return run_lmp(lmp_command(ranks) + ["-in", str(HERE / "in.couette-builtin"), "-nocite",
-                                         "-log", "none"] + args, workdir)
+                                         "-log", "none"] + args + omp_args(threads), workdir)
 
 
-def ours(ranks: int, size: int, steps: int, workdir: Path) -> dict:
-    dx = 1.0e-3
-    dt = 1.0e-4
+def couette_scene(size: int, steps: int, skin: float | None = None) -> str:
+    """Our Couette input with the built-in's dimensionless numbers (see the module doc)."""
+    dx, dt, c = 1.0e-3, 1.0e-4, 1.0
+    u = 0.05 * c  # U/c = 0.05, U dt/dx = 0.005 as in in.couette-builtin
+    height = size * dx
+    nu = u * height / 3.0  # Re = U H / nu = 3 as in the built-in (0.5 * 30 / 5)
     scene = scene_from_dict({
         "scene": {"name": "bench"},
-        "domain": {"lx": size * dx, "ly": size * dx, "height": size * dx, "resolution": size},
-        "fluid": {"density": 1000.0, "viscosity": 1.0e-3, "sound_speed": 0.1},
-        "walls": {"speed": 0.01},
+        "domain": {"lx": size * dx, "ly": size * dx, "height": height, "resolution": size},
+        "fluid": {"density": 1000.0, "viscosity": 1000.0 * nu, "sound_speed": c,
+                  "initial_velocity": "couette"},
+        "walls": {"speed": u},
         "run": {"end_time": steps * dt, "dt": dt, "output_interval": steps * dt},
     })
-    (workdir / "in.ours").write_text(render_input(prepare(scene)))
-    return run_lmp(lmp_command(ranks) + ["-in", "in.ours", "-nocite", "-log", "none"], workdir)
+    text = render_input(prepare(scene))
+    if skin is not None:
+        text = re.sub(r"^neighbor\s+\S+ bin", f"neighbor        {skin * dx!r} bin", text,
+                      flags=re.M)
+    return text
+
+
+def ours(ranks: int, size: int, steps: int, workdir: Path, threads: int = 0,
+         skin: float | None = None) -> dict:
+    (workdir / "in.ours").write_text(couette_scene(size, steps, skin))
+    return run_lmp(lmp_command(ranks) + ["-in", "in.ours", "-nocite", "-log", "none"]
+                   + omp_args(threads), workdir)
 
 
 def main(argv=None) -> int:

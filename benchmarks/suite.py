@@ -22,9 +22,6 @@ from __future__ import annotations
 
 import argparse
 import copy
-import os
-import re
-import subprocess
 import sys
 import tempfile
 from pathlib import Path
@@ -43,74 +40,11 @@ try:
 except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib
 
-MEMORY = re.compile(r"Per MPI rank memory allocation \(min/avg/max\) = ([\d.]+) \| ([\d.]+) \|")
-SECTION = re.compile(r"^(Pair|Bond|Neigh|Comm|Output|Modify|Other)\s*\|(.*)$", re.M)
 EXAMPLE = HERE.parent / "examples" / "suspension-4-spheres.toml"
-
-
-def run_measured(cmd: list[str], workdir: Path) -> dict:
-    """One lmp run: the parsed log, its timing breakdown and the peak resident memory."""
-    env = dict(os.environ, OMP_NUM_THREADS="1")
-    with open(workdir / "stdout.txt", "w") as out:
-        proc = subprocess.Popen(cmd, cwd=workdir, env=env, stdout=out, stderr=subprocess.STDOUT)
-        _, status, usage = os.wait4(proc.pid, 0)
-    text = (workdir / "stdout.txt").read_text()
-    if os.waitstatus_to_exitcode(status) != 0:
-        raise RuntimeError(f"{' '.join(cmd)} failed:\n{text[-3000:]}")
-    result = cs.parse_log(text)
-    result["rss_mb"] = usage.ru_maxrss / 1024.0
-    mem = MEMORY.findall(text)
-    result["lammps_mb"] = float(mem[-1][1]) if mem else float("nan")
-    shares = {}
-    for name, row in SECTION.findall(text):
-        cols = [c.strip() for c in row.split("|")]
-        shares[name] = float(cols[-1]) if cols[-1] else 0.0
-    result["shares"] = shares
-    return result
 
 
 def best(fn, repeat: int):
     return max((fn() for _ in range(repeat)), key=lambda r: r["rate"])
-
-
-def couette_scene(size: int, steps: int, skin: float | None = None) -> str:
-    """Our Couette input with the built-in's dimensionless numbers (see the module doc)."""
-    dx, dt, c = 1.0e-3, 1.0e-4, 1.0
-    u = 0.05 * c  # U/c = 0.05, U dt/dx = 0.005 as in in.couette-builtin
-    height = size * dx
-    nu = u * height / 3.0  # Re = U H / nu = 3 as in the built-in (0.5 * 30 / 5)
-    scene = scene_from_dict({
-        "scene": {"name": "bench"},
-        "domain": {"lx": size * dx, "ly": size * dx, "height": height, "resolution": size},
-        "fluid": {"density": 1000.0, "viscosity": 1000.0 * nu, "sound_speed": c,
-                  "initial_velocity": "couette"},
-        "walls": {"speed": u},
-        "run": {"end_time": steps * dt, "dt": dt, "output_interval": steps * dt},
-    })
-    text = render_input(prepare(scene))
-    if skin is not None:
-        text = re.sub(r"^neighbor\s+\S+ bin", f"neighbor        {skin * dx!r} bin", text,
-                      flags=re.M)
-    return text
-
-
-def ours(workdir: Path, size: int, steps: int, ranks=1, threads=0, skin=None) -> dict:
-    (workdir / "in.ours").write_text(couette_scene(size, steps, skin))
-    cmd = cs.lmp_command(ranks) + ["-in", "in.ours", "-nocite", "-log", "none"]
-    if threads:
-        cmd += ["-sf", "omp", "-pk", "omp", str(threads)]
-    return run_measured(cmd, workdir)
-
-
-def builtin(workdir: Path, size: int, steps: int, ranks=1, threads=0) -> dict:
-    variables = {"L": size, "H": size, "R": 0, "vest": 0, "wallmode": "sph", "nrun": steps,
-                 "thermo": steps}
-    cmd = cs.lmp_command(ranks) + ["-in", str(HERE / "in.couette-builtin"), "-nocite", "-log",
-                                   "none"] + [x for k, v in variables.items()
-                                              for x in ("-var", k, str(v))]
-    if threads:
-        cmd += ["-sf", "omp", "-pk", "omp", str(threads)]
-    return run_measured(cmd, workdir)
 
 
 def part_speed(work: Path, size: int, steps: int, repeat: int) -> None:
@@ -120,8 +54,9 @@ def part_speed(work: Path, size: int, steps: int, repeat: int) -> None:
              ("1 rank 1 thread", {"threads": 1}), ("1 rank 2 threads", {"threads": 2})]
     rates = {}
     for label, kw in cases:
-        ref = best(lambda: builtin(work, size, steps, **kw), repeat)
-        own = best(lambda: ours(work, size, steps, **kw), repeat)
+        ranks, threads = kw.get("ranks", 1), kw.get("threads", 0)
+        ref = best(lambda: cs.builtin(ranks, size, steps, work, threads), repeat)
+        own = best(lambda: cs.ours(ranks, size, steps, work, threads), repeat)
         name = "sph/adami" + ("/omp" if kw.get("threads") else "")
         for style, r in (("sph/taitwater/morris", ref), (name, own)):
             print(f"{label:<16} {style:<34} {r['atoms']:>7} {r['neighs']:>10.1f} "
@@ -129,7 +64,7 @@ def part_speed(work: Path, size: int, steps: int, repeat: int) -> None:
         print(f"{label:<16} {'ratio ours/built-in':<34} {'':>7} {'':>10} "
               f"{own['rate'] / ref['rate']:>15.2f}")
         rates[label] = own["rate"]
-    same_skin = best(lambda: ours(work, size, steps, skin=0.3), repeat)
+    same_skin = best(lambda: cs.ours(1, size, steps, work, skin=0.3), repeat)
     print(f"{'1 rank':<16} {'sph/adami, skin 0.3 dx (built-in)':<34} {same_skin['atoms']:>7} "
           f"{same_skin['neighs']:>10.1f} {same_skin['rate'] / 1e6:>15.3f}")
     print(f"\n2 threads / 1 thread (sph/adami/omp): "
@@ -144,7 +79,7 @@ def part_scaling(work: Path, sizes: list[int], budget: float) -> None:
     for size in sizes:
         atoms = size * size * (size + 8)
         steps = max(20, int(budget / atoms))
-        r = ours(work, size, steps)
+        r = cs.ours(1, size, steps, work)
         rows.append((size, r, steps))
     ref = 1e6 / rows[1][1]["rate"] if len(rows) > 1 else 1e6 / rows[0][1]["rate"]
     for size, r, steps in rows:
@@ -179,7 +114,7 @@ def part_bodies(work: Path, resolution: int, steps: int) -> None:
     base = None
     for n in (0, 1, 4):
         (work / "in.susp").write_text(suspension_input(resolution, n, steps))
-        r = run_measured(cs.lmp_command(1) + ["-in", "in.susp", "-nocite", "-log", "none",
+        r = cs.run_lmp(cs.lmp_command(1) + ["-in", "in.susp", "-nocite", "-log", "none",
                                               "-var", "out", str(work)], work)
         cost = 1e6 / r["rate"]
         # the one dump at the end is the same for all three: compared without it

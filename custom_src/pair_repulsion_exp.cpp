@@ -32,7 +32,7 @@ using namespace LAMMPS_NS;
 
 PairRepulsionExp::PairRepulsionExp(LAMMPS *lmp) :
     Pair(lmp), f0(nullptr), tau(nullptr), d0(nullptr), cut(nullptr), offset(nullptr),
-    nthreads(1), nmax_thr(0), nthr_alloc(0), force_thr(nullptr)
+    nthreads(1), force_thr(3)
 {
   single_enable = 1;
   restartinfo = 0;
@@ -41,7 +41,6 @@ PairRepulsionExp::PairRepulsionExp(LAMMPS *lmp) :
 
 PairRepulsionExp::~PairRepulsionExp()
 {
-  memory->destroy(force_thr);
   if (allocated) {
     memory->destroy(setflag);
     memory->destroy(cutsq);
@@ -80,17 +79,8 @@ void PairRepulsionExp::compute(int eflag, int vflag)
   // per-pair tallies (per-atom energy or virial, virial without the f.r shortcut) in one
   // thread; the global energy is summed per thread
   const int tally = vflag_either || eflag_atom;
-#if defined(_OPENMP)
-  const int nt = (tally || inum < 2 * nthreads) ? 1 : nthreads;
-#else
-  const int nt = 1;    // built without OpenMP: the parallel blocks below run once
-#endif
-  if (nt > 1 && (nmax_thr < atom->nmax || nthr_alloc < nt)) {
-    memory->destroy(force_thr);
-    nmax_thr = atom->nmax;
-    nthr_alloc = nt;
-    memory->create(force_thr, (bigint) (nt - 1) * 3 * nmax_thr, "repulsion/exp:force_thr");
-  }
+  const int nt = SuspUtils::thread_count(nthreads, tally, inum);
+  force_thr.grow(nt, atom->nmax);
 
   double energy = 0.0;
 #if defined(_OPENMP)
@@ -98,24 +88,15 @@ void PairRepulsionExp::compute(int eflag, int vflag)
 #endif
   {
     const int tid = susp_thread_id();
-    const int from = (int) ((long) inum * tid / nt), to = (int) ((long) inum * (tid + 1) / nt);
-    double *fr = tid == 0 ? atom->f[0] : force_thr + (size_t) (tid - 1) * 3 * nmax_thr;
-    if (tid > 0)
-      for (int i = 0; i < 3 * nall; i++) fr[i] = 0.0;
+    int from, to;
+    SuspUtils::thread_range(inum, tid, nt, from, to);
+    double *fr = force_thr.slot(tid, atom->f[0], nall);
     if (newton)
       energy += tally ? compute_range<1, 1>(from, to, fr) : compute_range<1, 0>(from, to, fr);
     else
       energy += tally ? compute_range<0, 1>(from, to, fr) : compute_range<0, 0>(from, to, fr);
   }
-  if (nt > 1) {
-    double *f = atom->f[0];
-    const int nf = 3 * (newton ? nall : nlocal);
-#if defined(_OPENMP)
-#pragma omp parallel for num_threads(nt) schedule(static)
-#endif
-    for (int i = 0; i < nf; i++)
-      for (int t = 1; t < nt; t++) f[i] += force_thr[(size_t) (t - 1) * 3 * nmax_thr + i];
-  }
+  force_thr.reduce(atom->f[0], nt, newton ? nall : nlocal);
   if (eflag_global && !tally) eng_vdwl += energy;
 
   if (vflag_fdotr) virial_fdotr_compute();

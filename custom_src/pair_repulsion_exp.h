@@ -13,6 +13,7 @@
 #define LMP_SUSP_PAIR_REPULSION_EXP_H
 
 #include "pair.h"
+#include "susp_utils.h"
 
 namespace LAMMPS_NS {
 
@@ -41,8 +42,7 @@ class PairRepulsionExp : public Pair {
   // threads: the /omp variant sets nthreads from 'package omp'; thread t > 0 accumulates
   // forces into its own array, summed into the atoms' forces afterwards
   int nthreads;
-  int nmax_thr, nthr_alloc;
-  double *force_thr;
+  SuspUtils::ThreadArrays force_thr;    // 3 per atom
 
   template <int NEWTON, int TALLY> double compute_range(int iifrom, int iito, double *fr);
 

@@ -80,7 +80,7 @@ PairSPHAdami::PairSPHAdami(LAMMPS *lmp) :
     w_norm(0.0), dw_norm(0.0), inv_cut(0.0), kind(nullptr), mu_type(nullptr), mu_ij(nullptr),
     have_solid(0), rigid(0), nmax(0), ndens(nullptr), press(nullptr), adami(nullptr),
     density(nullptr), nsolid(nullptr), solid_fraction(nullptr), state(nullptr), nthreads(1),
-    nmax_thr(0), nthr_alloc(0), ndens_thr(nullptr), force_thr(nullptr), uniform_mu(1), mu_uniform(0.0),
+    ndens_thr(1), force_thr(3), uniform_mu(1), mu_uniform(0.0),
     comm_stage(COMM_DENSITY)
 {
   gravity[0] = gravity[1] = gravity[2] = 0.0;
@@ -101,8 +101,6 @@ PairSPHAdami::~PairSPHAdami()
   memory->destroy(density);
   memory->destroy(nsolid);
   memory->destroy(solid_fraction);
-  memory->destroy(ndens_thr);
-  memory->destroy(force_thr);
   free(state);
   if (allocated) {
     memory->destroy(setflag);
@@ -113,24 +111,25 @@ PairSPHAdami::~PairSPHAdami()
   }
 }
 
-/* ---------------------------------------------------------------------- */
+/* ----------------------------------------------------------------------
+   Wendland C4 kernel at rsq < R^2 (inv_r = 1/R): W, and dW/dr / r with
+   dwr_norm = -495/(32 pi R^4) (56/3) / R
+------------------------------------------------------------------------- */
 
-double PairSPHAdami::kernel_w(double r) const
+static inline double kernel_w(double rsq, double inv_r, double w_norm)
 {
-  const double q = r * inv_cut;
-  if (q >= 1.0) return 0.0;
+  const double q = sqrt(rsq) * inv_r;
   const double a = 1.0 - q;
   const double a2 = a * a;
   return w_norm * a2 * a2 * a2 * (1.0 + 6.0 * q + (35.0 / 3.0) * q * q);
 }
 
-double PairSPHAdami::kernel_dw(double r) const
+static inline double dw_over_r(double rsq, double inv_r, double dwr_norm)
 {
-  const double q = r * inv_cut;
-  if (q >= 1.0) return 0.0;
+  const double q = sqrt(rsq) * inv_r;
   const double a = 1.0 - q;
   const double a2 = a * a;
-  return dw_norm * q * a2 * a2 * a * (1.0 + 5.0 * q);
+  return dwr_norm * a2 * a2 * a * (1.0 + 5.0 * q);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -147,11 +146,7 @@ void PairSPHAdami::compute(int eflag, int vflag)
   // per-pair virial (per-atom virial or no f.r shortcut) is tallied by one thread; the
   // style has no energy, so energy requests need no tally
   const int tally = vflag_either;
-#if defined(_OPENMP)
-  const int nt = (tally || inum < 2 * nthreads) ? 1 : nthreads;
-#else
-  const int nt = 1;    // built without OpenMP: the parallel blocks below run once
-#endif
+  const int nt = SuspUtils::thread_count(nthreads, tally, inum);
   grow_thread_arrays(nt);
   // threads share the list by work (list lengths), not by atom count
   balance(nt, false, split_density);
@@ -163,21 +158,16 @@ void PairSPHAdami::compute(int eflag, int vflag)
   {
     const int tid = susp_thread_id();
     const int from = split_density[tid], to = split_density[tid + 1];
-    double *nd = tid == 0 ? ndens : ndens_thr + (size_t) (tid - 1) * nmax_thr;
-    for (int i = 0; i < nall; i++) nd[i] = 0.0;
+    double *nd = ndens_thr.slot(tid, ndens, nall);
+    if (tid == 0)
+      for (int i = 0; i < nall; i++) ndens[i] = 0.0;
     sf_pairs[tid].n = solid_pairs[tid].n = body_pairs[tid].n = 0;
     if (newton)
       density_range<1>(from, to, nd, sf_pairs[tid], solid_pairs[tid], body_pairs[tid]);
     else
       density_range<0>(from, to, nd, sf_pairs[tid], solid_pairs[tid], body_pairs[tid]);
   }
-  if (nt > 1) {
-#if defined(_OPENMP)
-#pragma omp parallel for num_threads(nt) schedule(static)
-#endif
-    for (int i = 0; i < nall; i++)
-      for (int t = 1; t < nt; t++) ndens[i] += ndens_thr[(size_t) (t - 1) * nmax_thr + i];
-  }
+  ndens_thr.reduce(ndens, nt, nall);
   if (newton) {
     comm_stage = COMM_DENSITY;
     comm->reverse_comm(this, 1);
@@ -192,8 +182,9 @@ void PairSPHAdami::compute(int eflag, int vflag)
 #pragma omp parallel num_threads(nt)
 #endif
   {
-    const int tid = susp_thread_id();
-    equation_of_state((int) ((long) nall * tid / nt), (int) ((long) nall * (tid + 1) / nt));
+    int lo, hi;
+    SuspUtils::thread_range(nall, susp_thread_id(), nt, lo, hi);
+    equation_of_state(lo, hi);
   }
   adami_pass(nt);
 
@@ -206,9 +197,7 @@ void PairSPHAdami::compute(int eflag, int vflag)
   {
     const int tid = susp_thread_id();
     const int from = split_force[tid], to = split_force[tid + 1];
-    double *fr = tid == 0 ? atom->f[0] : force_thr + (size_t) (tid - 1) * 3 * nmax_thr;
-    if (tid > 0)
-      for (int i = 0; i < 3 * nall; i++) fr[i] = 0.0;
+    double *fr = force_thr.slot(tid, atom->f[0], nall);
     if (newton) {
       if (tally)
         force_range<1, 1, 0>(from, to, fr, solid_pairs[tid], body_pairs[tid]);
@@ -225,15 +214,7 @@ void PairSPHAdami::compute(int eflag, int vflag)
         force_range<0, 0, 0>(from, to, fr, solid_pairs[tid], body_pairs[tid]);
     }
   }
-  if (nt > 1) {
-    double *f = atom->f[0];
-    const int nf = 3 * (newton ? nall : nlocal);
-#if defined(_OPENMP)
-#pragma omp parallel for num_threads(nt) schedule(static)
-#endif
-    for (int i = 0; i < nf; i++)
-      for (int t = 1; t < nt; t++) f[i] += force_thr[(size_t) (t - 1) * 3 * nmax_thr + i];
-  }
+  force_thr.reduce(atom->f[0], nt, newton ? nall : nlocal);
 
   if (vflag_fdotr) virial_fdotr_compute();
 }
@@ -316,10 +297,7 @@ void PairSPHAdami::density_range(int iifrom, int iito, double *nd, PairBuffer &s
         const double delz = ztmp - x[j].z;
         const double rsq = delx * delx + dely * dely + delz * delz;
         if (rsq >= cutsq_one) continue;
-        const double q = sqrt(rsq) * inv_r;
-        const double a = 1.0 - q;
-        const double a2 = a * a;
-        const double w = wn * a2 * a2 * a2 * (1.0 + 6.0 * q + (35.0 / 3.0) * q * q);
+        const double w = kernel_w(rsq, inv_r, wn);
         ni += w;
         if (NEWTON || j < nlocal) nd[j] += w;
         if (kindt[type[j]] == SOLID) out[nout++] = {j, i, w};
@@ -337,10 +315,7 @@ void PairSPHAdami::density_range(int iifrom, int iito, double *nd, PairBuffer &s
         const double delz = ztmp - x[j].z;
         const double rsq = delx * delx + dely * dely + delz * delz;
         if (rsq >= cutsq_one) continue;
-        const double q = sqrt(rsq) * inv_r;
-        const double a = 1.0 - q;
-        const double a2 = a * a;
-        const double w = wn * a2 * a2 * a2 * (1.0 + 6.0 * q + (35.0 / 3.0) * q * q);
+        const double w = kernel_w(rsq, inv_r, wn);
         ni += w;
         if (NEWTON || j < nlocal) nd[j] += w;
         if (kindt[type[j]] == FLUID) {
@@ -416,8 +391,8 @@ void PairSPHAdami::adami_pass(int nt)
 #pragma omp parallel num_threads(nt)
 #endif
   {
-    const int tid = susp_thread_id();
-    const int lo = (int) ((long) nall * tid / nt), hi = (int) ((long) nall * (tid + 1) / nt);
+    int lo, hi;
+    SuspUtils::thread_range(nall, susp_thread_id(), nt, lo, hi);
     for (int i = lo; i < hi; i++) {
       nsolid[i] = 0.0;
       if (kind[type[i]] == SOLID)
@@ -549,15 +524,6 @@ void PairSPHAdami::rigid_rotation(const double *fit, double *omega)
    solid j carries p*, v* in its state); a solid i skips solid j, except (rigid yes) an atom
    of its own body.
 ------------------------------------------------------------------------- */
-
-// dW/dr / r of the Wendland C4 kernel at rsq < R^2
-static inline double dw_over_r(double rsq, double inv_r, double dwr_norm)
-{
-  const double q = sqrt(rsq) * inv_r;
-  const double a = 1.0 - q;
-  const double a2 = a * a;
-  return dwr_norm * a2 * a2 * a * (1.0 + 5.0 * q);
-}
 
 template <int NEWTON, int TALLY, int UNIFORM_MU>
 void PairSPHAdami::force_range(int iifrom, int iito, double *fr, const PairBuffer &solidp,
@@ -699,14 +665,8 @@ void PairSPHAdami::grow_thread_arrays(int nt)
     solid_pairs.resize(nt);
     body_pairs.resize(nt);
   }
-  if (nt <= 1) return;
-  if (nmax_thr >= nmax && nthr_alloc >= nt) return;
-  memory->destroy(ndens_thr);
-  memory->destroy(force_thr);
-  nmax_thr = nmax;
-  nthr_alloc = nt;
-  memory->create(ndens_thr, (bigint) (nt - 1) * nmax_thr, "sph/adami:ndens_thr");
-  memory->create(force_thr, (bigint) (nt - 1) * 3 * nmax_thr, "sph/adami:force_thr");
+  ndens_thr.grow(nt, nmax);
+  force_thr.grow(nt, nmax);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -1080,7 +1040,7 @@ double PairSPHAdami::memory_usage()
 {
   double bytes = Pair::memory_usage();
   bytes += (double) nmax * (5 + NSUM) * sizeof(double) + (double) nmax * sizeof(AtomState);
-  bytes += (double) (nthr_alloc > 1 ? nthr_alloc - 1 : 0) * nmax_thr * 4 * sizeof(double);
+  bytes += ndens_thr.bytes() + force_thr.bytes();
   for (const auto *buffers : {&sf_pairs, &solid_pairs, &body_pairs})
     for (const auto &b : *buffers) bytes += (double) b.data.capacity() * sizeof(KernelPair);
   return bytes;

@@ -14,6 +14,7 @@
 #define LMP_SUSP_PAIR_SPH_ADAMI_H
 
 #include "pair.h"
+#include "susp_utils.h"
 
 #include <string>
 #include <vector>
@@ -39,10 +40,6 @@ class PairSPHAdami : public Pair {
   void *extract(const char *, int &) override;
   void *extract_peratom(const char *, int &) override;
   double memory_usage() override;
-
-  // kernel, public so that the /omp variant and tests share one definition
-  double kernel_w(double r) const;
-  double kernel_dw(double r) const;
 
  protected:
   enum Kind { FLUID = 0, SOLID = 1 };
@@ -108,9 +105,8 @@ class PairSPHAdami : public Pair {
   // same functions with one thread. Thread t > 0 accumulates into its own arrays, summed
   // into the atoms' arrays afterwards.
   int nthreads;
-  int nmax_thr, nthr_alloc;
-  double *ndens_thr;    // (nthreads - 1) x nmax
-  double *force_thr;    // (nthreads - 1) x nmax x 3
+  SuspUtils::ThreadArrays ndens_thr;    // number density, 1 per atom
+  SuspUtils::ThreadArrays force_thr;    // forces, 3 per atom
   std::vector<PairBuffer> sf_pairs, solid_pairs, body_pairs;    // one per thread
   std::vector<int> split_density, split_force;    // ilist range of each thread per pass
   int uniform_mu;       // every fluid type has the same viscosity mu_uniform: the force pass
