@@ -195,7 +195,8 @@ def _cmd_run(args) -> int:
                  progress=not args.no_progress, resume=args.resume)
     s = result.summary
     print(f"{s['scene']}: {s['n_steps']} steps of {s['dt']:.4g} s, {s['n_particles']['total']} "
-          f"particles, {s['n_ranks']} rank(s), {s['wall_time_s']:.1f} s, "
+          f"particles, {s['n_ranks']} rank(s) x {s.get('threads', 1)} thread(s), "
+          f"{s['wall_time_s']:.1f} s, "
           f"{s['atom_steps_per_s'] / 1e6:.3f} M atom-steps/s -> {out}")
     for b in s.get("bodies", []):
         print(f"  body {b['index']} ({b['shape']}): {b['n_particles']} particles, "
