@@ -26,6 +26,7 @@ set(SUSP_LAMMPS_VERSION "22 Jul 2025 - Update 4" CACHE STRING "LAMMPS version th
 add_library(suspplugin MODULE
   custom_src/susp_plugin.cpp
   custom_src/pair_sph_adami.cpp
+  custom_src/pair_sph_adami_avx2.cpp
   custom_src/pair_repulsion_exp.cpp
 )
 target_include_directories(suspplugin PRIVATE custom_src "${LAMMPS_INCLUDE_DIR}" "${MPI_INCLUDE_DIR}")

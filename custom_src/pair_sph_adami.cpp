@@ -62,9 +62,10 @@ static constexpr double MY_PI = 3.14159265358979323846;
 // same body: M00 M01 M02 M11 M12 M22 (sum W (d.d I - d d^T)) and b (sum W d x (v_j - v_s))
 static constexpr int NSUM = 20;
 static constexpr int RIGID0 = 11;
-static const char *const KEYWORDS[] = {"rho0",    "c",     "mu",    "cutoff", "p0",
-                                       "gravity", "fluid", "solid", "rigid"};
-static const char *const KEYWORD_LIST = "rho0, c, mu, cutoff, p0, gravity, fluid, solid, rigid";
+static const char *const KEYWORDS[] = {"rho0",  "c",     "mu",    "cutoff", "p0",
+                                       "gravity", "fluid", "solid", "rigid", "simd"};
+static const char *const KEYWORD_LIST =
+    "rho0, c, mu, cutoff, p0, gravity, fluid, solid, rigid, simd";
 
 static bool is_keyword(const char *s)
 {
@@ -78,10 +79,11 @@ static bool is_keyword(const char *s)
 PairSPHAdami::PairSPHAdami(LAMMPS *lmp) :
     Pair(lmp), rho0(0.0), soundspeed(0.0), p0(0.0), mu_default(0.0), cut(0.0), tait_b(0.0),
     w_norm(0.0), dw_norm(0.0), inv_cut(0.0), kind(nullptr), mu_type(nullptr), mu_ij(nullptr),
-    have_solid(0), rigid(0), nmax(0), ndens(nullptr), press(nullptr), adami(nullptr),
-    density(nullptr), nsolid(nullptr), solid_fraction(nullptr), state(nullptr), nthreads(1),
-    ndens_thr(1), force_thr(3), uniform_mu(1), mu_uniform(0.0),
-    comm_stage(COMM_DENSITY)
+    have_solid(0), rigid(0), nmax(0), ndens(nullptr), press(nullptr), nsolid(nullptr),
+    output(nullptr), noutput(0), solid_row(nullptr), sums(nullptr), nsum(0), maxrows(0),
+    state(nullptr), nthreads(1),
+    ndens_thr(1), force_thr(3), uniform_mu(1), mu_uniform(0.0), simd_request(1), simd(0),
+    simd_extract(0.0), comm_stage(COMM_DENSITY)
 {
   gravity[0] = gravity[1] = gravity[2] = 0.0;
   single_enable = 0;
@@ -97,10 +99,10 @@ PairSPHAdami::~PairSPHAdami()
 {
   memory->destroy(ndens);
   memory->destroy(press);
-  memory->destroy(adami);
-  memory->destroy(density);
   memory->destroy(nsolid);
-  memory->destroy(solid_fraction);
+  memory->destroy(output);
+  memory->destroy(solid_row);
+  memory->destroy(sums);
   free(state);
   if (allocated) {
     memory->destroy(setflag);
@@ -151,12 +153,28 @@ void PairSPHAdami::compute(int eflag, int vflag)
   // threads share the list by work (list lengths), not by atom count
   balance(nt, false, split_density);
 
-  // ---- 1. density, solid-fluid and body pairs
+  // ---- 1. density, solid-fluid and body pairs; positions into the state rows first (the
+  // AVX2 loops read them there, with a solid mark in v[0] until the Adami pass sets v*)
 #if defined(_OPENMP)
 #pragma omp parallel num_threads(nt)
 #endif
   {
     const int tid = susp_thread_id();
+    {
+      const auto *x = (const dbl3 *) atom->x[0];
+      const int *type = atom->type;
+      int lo, hi;
+      SuspUtils::thread_range(nall, tid, nt, lo, hi);
+      for (int i = lo; i < hi; i++) {
+        state[i].x[0] = x[i].x;
+        state[i].x[1] = x[i].y;
+        state[i].x[2] = x[i].z;
+        state[i].v[0] = (kind[type[i]] == SOLID) ? 1.0 : 0.0;
+      }
+    }
+#if defined(_OPENMP)
+#pragma omp barrier
+#endif
     const int from = split_density[tid], to = split_density[tid + 1];
     double *nd = ndens_thr.slot(tid, ndens, nall);
     if (tid == 0)
@@ -290,6 +308,13 @@ void PairSPHAdami::density_range(int iifrom, int iito, double *nd, PairBuffer &s
       sfp.reserve_more(jnum);
       KernelPair *out = sfp.data.data() + sfp.n;
       int nout = 0;
+#if SUSP_HAVE_AVX2
+      if (simd) {
+        nd[i] += density_row_avx2<NEWTON>(i, jlist, jnum, nd, out, nout);
+        sfp.n += nout;
+        continue;
+      }
+#endif
       for (int jj = 0; jj < jnum; jj++) {
         const int j = jlist[jj] & NEIGHMASK;
         const double delx = xtmp - x[j].x;
@@ -337,7 +362,6 @@ void PairSPHAdami::density_range(int iifrom, int iito, double *nd, PairBuffer &s
 
 void PairSPHAdami::equation_of_state(int first, int last)
 {
-  double **x = atom->x;
   double **v = atom->v;
   int *type = atom->type;
   double *mass = atom->mass;
@@ -346,10 +370,7 @@ void PairSPHAdami::equation_of_state(int first, int last)
 
   for (int i = first; i < last; i++) {
     const double n = ndens[i];
-    AtomState &st = state[i];
-    st.x[0] = x[i][0];
-    st.x[1] = x[i][1];
-    st.x[2] = x[i][2];
+    AtomState &st = state[i];    // x set before the density pass
     st.inv_n2 = 1.0 / (n * n);
     if (kind[type[i]] != FLUID) continue;
     const double m = rmass ? rmass[i] : mass[type[i]];
@@ -379,11 +400,12 @@ void PairSPHAdami::adami_pass(int nt)
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
   const int newton_pair = force->newton_pair;
-  const int nsum = rigid ? NSUM : RIGID0;
   if (!have_solid) {
     for (int i = 0; i < nall; i++) nsolid[i] = 0.0;
     return;
   }
+  index_solid_rows(nall);
+  const int *row = solid_row;
 
   // thread t owns the sums of the atoms [lo, hi): it reads every pair and adds those whose
   // solid (Adami sums) or fluid (solid fraction) atom it owns, in the order of one thread
@@ -395,8 +417,8 @@ void PairSPHAdami::adami_pass(int nt)
     SuspUtils::thread_range(nall, susp_thread_id(), nt, lo, hi);
     for (int i = lo; i < hi; i++) {
       nsolid[i] = 0.0;
-      if (kind[type[i]] == SOLID)
-        for (int k = 0; k < nsum; k++) adami[i][k] = 0.0;
+      if (row[i] >= 0)
+        for (int k = 0; k < nsum; k++) sums[row[i]][k] = 0.0;
     }
 #if defined(_OPENMP)
 #pragma omp barrier
@@ -412,7 +434,7 @@ void PairSPHAdami::adami_pass(int nt)
           if (s < lo || s >= hi || (!newton_pair && s >= nlocal)) continue;
           const double rho_f = (rmass ? rmass[f] : mass[type[f]]) * ndens[f];
           const double rw = rho_f * w;
-          double *sum = adami[s];
+          double *sum = sums[row[s]];
           sum[0] += w;
           sum[1] += press[f] * w;
           sum[2] += v[f][0] * w;
@@ -446,9 +468,9 @@ void PairSPHAdami::adami_pass(int nt)
                              w * (d[1] * dv[2] - d[2] * dv[1]), w * (d[2] * dv[0] - d[0] * dv[2]),
                              w * (d[0] * dv[1] - d[1] * dv[0])};
         if (own_i)
-          for (int c = 0; c < 9; c++) adami[i][RIGID0 + c] += m[c];
+          for (int c = 0; c < 9; c++) sums[row[i]][RIGID0 + c] += m[c];
         if (own_j)
-          for (int c = 0; c < 9; c++) adami[j][RIGID0 + c] += m[c];
+          for (int c = 0; c < 9; c++) sums[row[j]][RIGID0 + c] += m[c];
       }
     }
   }
@@ -463,8 +485,8 @@ void PairSPHAdami::adami_pass(int nt)
 #pragma omp parallel for num_threads(nt) schedule(static)
 #endif
   for (int i = 0; i < nlocal; i++) {
-    if (kind[type[i]] != SOLID) continue;
-    const double *sum = adami[i];
+    if (row[i] < 0) continue;
+    const double *sum = sums[row[i]];
     // the solid neighbours' share of n_i: all but the fluid neighbours
     nsolid[i] = ndens[i] - sum[0];
     AtomState &st = state[i];
@@ -572,6 +594,12 @@ void PairSPHAdami::force_range(int iifrom, int iito, double *fr, const PairBuffe
     const double *mu_i = mu_ij[itype];
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
+#if SUSP_HAVE_AVX2
+    if (!TALLY && simd) {
+      force_row_avx2<NEWTON, UNIFORM_MU>(i, jlist, jnum, f, &f[i].x);
+      continue;
+    }
+#endif
     double fxi = 0.0, fyi = 0.0, fzi = 0.0;
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
@@ -639,19 +667,36 @@ void PairSPHAdami::grow_peratom()
   nmax = atom->nmax;
   memory->destroy(ndens);
   memory->destroy(press);
-  memory->destroy(adami);
-  memory->destroy(density);
   memory->destroy(nsolid);
-  memory->destroy(solid_fraction);
+  memory->destroy(solid_row);
   free(state);
   memory->create(ndens, nmax, "sph/adami:ndens");
   memory->create(nsolid, nmax, "sph/adami:nsolid");
-  memory->create(solid_fraction, nmax, "sph/adami:solid_fraction");
   memory->create(press, nmax, "sph/adami:press");
-  memory->create(adami, nmax, NSUM, "sph/adami:adami");
-  memory->create(density, nmax, "sph/adami:density");
+  memory->create(solid_row, nmax, "sph/adami:solid_row");
   state = (AtomState *) aligned_alloc(alignof(AtomState), (size_t) nmax * sizeof(AtomState));
   if (!state) error->one(FLERR, "Pair style sph/adami: out of memory for {} atoms", nmax);
+}
+
+/* ----------------------------------------------------------------------
+   a row of sums for every solid atom among the first nall (local and ghost); returns the
+   number of rows. Rows grow by a quarter beyond the need, so that a count that changes a
+   little from step to step does not reallocate.
+------------------------------------------------------------------------- */
+
+int PairSPHAdami::index_solid_rows(int nall)
+{
+  const int *type = atom->type;
+  int rows = 0;
+  for (int i = 0; i < nall; i++) solid_row[i] = (kind[type[i]] == SOLID) ? rows++ : -1;
+  const int ncol = rigid ? NSUM : RIGID0;
+  if (rows > maxrows || ncol != nsum) {
+    memory->destroy(sums);
+    nsum = ncol;
+    maxrows = std::max(rows + rows / 4, maxrows);
+    memory->create(sums, std::max(maxrows, 1), nsum, "sph/adami:sums");
+  }
+  return rows;
 }
 
 /* ----------------------------------------------------------------------
@@ -690,6 +735,7 @@ void PairSPHAdami::settings(int narg, char **arg)
   solid_spec.clear();
   p0 = 0.0;
   rigid = 0;
+  simd_request = 1;
   gravity[0] = gravity[1] = gravity[2] = 0.0;
 
   int iarg = 0;
@@ -728,6 +774,16 @@ void PairSPHAdami::settings(int narg, char **arg)
       need(3);
       for (int k = 0; k < 3; k++) gravity[k] = parse_number("gravity", arg[iarg + 1 + k], false);
       iarg += 4;
+    } else if (strcmp(key, "simd") == 0) {
+      need(1);
+      if (strcmp(arg[iarg + 1], "yes") == 0)
+        simd_request = 1;
+      else if (strcmp(arg[iarg + 1], "no") == 0)
+        simd_request = 0;
+      else
+        error->all(FLERR, "Pair style sph/adami: simd must be yes or no, got '{}'",
+                   arg[iarg + 1]);
+      iarg += 2;
     } else if (strcmp(key, "rigid") == 0) {
       need(1);
       if (strcmp(arg[iarg + 1], "yes") == 0)
@@ -893,6 +949,8 @@ void PairSPHAdami::init_style()
     if (mu_uniform < 0.0) mu_uniform = mu_type[t];
     if (mu_type[t] != mu_uniform) uniform_mu = 0;
   }
+  simd = simd_request && cpu_has_avx2();
+  simd_extract = simd;
   neighbor->add_request(this);
 }
 
@@ -963,11 +1021,9 @@ int PairSPHAdami::pack_reverse_comm(int n, int first, double *buf)
     for (int i = first; i < last; i++) buf[m++] = ndens[i];
   } else {
     // solid: the Adami sums (and the rigid fit); fluid: the solid neighbours' share
-    int *type = atom->type;
-    const int nsum = rigid ? NSUM : RIGID0;
     for (int i = first; i < last; i++) {
-      if (kind[type[i]] == SOLID)
-        for (int k = 0; k < nsum; k++) buf[m++] = adami[i][k];
+      if (solid_row[i] >= 0)
+        for (int k = 0; k < nsum; k++) buf[m++] = sums[solid_row[i]][k];
       else
         buf[m++] = nsolid[i];
     }
@@ -981,12 +1037,10 @@ void PairSPHAdami::unpack_reverse_comm(int n, int *list, double *buf)
   if (comm_stage == COMM_DENSITY) {
     for (int k = 0; k < n; k++) ndens[list[k]] += buf[m++];
   } else {
-    int *type = atom->type;
-    const int nsum = rigid ? NSUM : RIGID0;
     for (int k = 0; k < n; k++) {
       const int j = list[k];
-      if (kind[type[j]] == SOLID)
-        for (int c = 0; c < nsum; c++) adami[j][c] += buf[m++];
+      if (solid_row[j] >= 0)
+        for (int c = 0; c < nsum; c++) sums[solid_row[j]][c] += buf[m++];
       else
         nsolid[j] += buf[m++];
     }
@@ -1003,6 +1057,7 @@ void *PairSPHAdami::extract(const char *name, int &dim)
   if (strcmp(name, "p0") == 0) return (void *) &p0;
   if (strcmp(name, "mu") == 0) return (void *) &mu_default;
   if (strcmp(name, "cutoff") == 0) return (void *) &cut;
+  if (strcmp(name, "simd") == 0) return (void *) &simd_extract;    // 1: AVX2 loops in use
   return nullptr;
 }
 
@@ -1014,24 +1069,29 @@ void *PairSPHAdami::extract_peratom(const char *name, int &ncol)
 {
   ncol = 0;
   if (strcmp(name, "number_density") == 0) return (void *) ndens;
-  if (strcmp(name, "solid_fraction") == 0) {
+  if (strcmp(name, "pressure") == 0) return (void *) press;
+  const bool want_fraction = strcmp(name, "solid_fraction") == 0;
+  if (!want_fraction && strcmp(name, "density") != 0) return nullptr;
+  // density and solid fraction share one array, valid until the next request (fix pair
+  // copies each field as it gets it); nothing before the first compute
+  if (!ndens) return nullptr;
+  const int nlocal = atom->nlocal;
+  if (noutput < nlocal) {
+    memory->destroy(output);
+    noutput = nmax;
+    memory->create(output, noutput, "sph/adami:output");
+  }
+  if (want_fraction) {
     // sum of W over the solid neighbours / sum over all (self included): 1/2 at a flat
     // wall's surface, 0.63 for a particle on a site of a solid's outermost layer
-    if (!solid_fraction) return nullptr;
-    for (int i = 0; i < atom->nlocal; i++) solid_fraction[i] = nsolid[i] / ndens[i];
-    return (void *) solid_fraction;
+    for (int i = 0; i < nlocal; i++) output[i] = nsolid[i] / ndens[i];
+  } else {
+    const int *type = atom->type;
+    const double *mass = atom->mass;
+    const double *rmass = atom->rmass;
+    for (int i = 0; i < nlocal; i++) output[i] = (rmass ? rmass[i] : mass[type[i]]) * ndens[i];
   }
-  if (strcmp(name, "pressure") == 0) return (void *) press;
-  if (strcmp(name, "density") == 0) {
-    if (!density) return nullptr;
-    int *type = atom->type;
-    double *mass = atom->mass;
-    double *rmass = atom->rmass;
-    for (int i = 0; i < atom->nlocal; i++)
-      density[i] = (rmass ? rmass[i] : mass[type[i]]) * ndens[i];
-    return (void *) density;
-  }
-  return nullptr;
+  return (void *) output;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -1039,7 +1099,8 @@ void *PairSPHAdami::extract_peratom(const char *name, int &ncol)
 double PairSPHAdami::memory_usage()
 {
   double bytes = Pair::memory_usage();
-  bytes += (double) nmax * (5 + NSUM) * sizeof(double) + (double) nmax * sizeof(AtomState);
+  bytes += (double) nmax * (3 * sizeof(double) + sizeof(int) + sizeof(AtomState));
+  bytes += (double) noutput * sizeof(double) + (double) maxrows * nsum * sizeof(double);
   bytes += ndens_thr.bytes() + force_thr.bytes();
   for (const auto *buffers : {&sf_pairs, &solid_pairs, &body_pairs})
     for (const auto &b : *buffers) bytes += (double) b.data.capacity() * sizeof(KernelPair);

@@ -19,6 +19,13 @@
 #include <string>
 #include <vector>
 
+// AVX2 inner loops (pair_sph_adami_avx2.cpp), chosen at run time on CPUs that have AVX2
+#if defined(__x86_64__) && defined(__GNUC__)
+#define SUSP_HAVE_AVX2 1
+#else
+#define SUSP_HAVE_AVX2 0
+#endif
+
 namespace LAMMPS_NS {
 
 class PairSPHAdami : public Pair {
@@ -69,10 +76,16 @@ class PairSPHAdami : public Pair {
   int nmax;
   double *ndens;      // number density n_i = sum_j W_ij (self included)
   double *press;      // fluid: Tait pressure; solid: Adami fictitious pressure p*
-  double **adami;     // solid sums (see NSUM in the .cpp)
-  double *density;    // rho_i = m_i n_i, filled on request for output
   double *nsolid;     // sum of W over solid neighbours (self included for solid atoms)
-  double *solid_fraction;    // nsolid / ndens, filled on request for output
+  double *output;     // density or solid fraction, filled on request (extract_peratom)
+  int noutput;        // length of output (allocated at the first request)
+
+  // Adami sums of solid atoms only (see NSUM in the .cpp): row solid_row[i] of sums for a
+  // solid atom i (local or ghost), -1 for a fluid atom; nsum columns (the rigid-motion fit
+  // only with rigid yes)
+  int *solid_row;
+  double **sums;
+  int nsum, maxrows;
 
   // what the force pass reads of atom j, in one cache line: position, velocity (fluid) or
   // Adami's v* (solid), p/n^2 with p* for a solid, 1/n^2
@@ -95,9 +108,14 @@ class PairSPHAdami : public Pair {
   struct PairBuffer {
     std::vector<KernelPair> data;
     int n = 0;
+    // room for extra more pairs; grows by a quarter beyond the need (reserve first: a
+    // plain resize would double the capacity)
     void reserve_more(int extra)
     {
-      if (n + extra > (int) data.size()) data.resize(2 * (size_t) (n + extra));
+      const size_t need = (size_t) n + extra;
+      if (need <= data.size()) return;
+      data.reserve(need + need / 4);
+      data.resize(need + need / 4);
     }
   };
 
@@ -111,11 +129,15 @@ class PairSPHAdami : public Pair {
   std::vector<int> split_density, split_force;    // ilist range of each thread per pass
   int uniform_mu;       // every fluid type has the same viscosity mu_uniform: the force pass
   double mu_uniform;    // needs no type per pair
+  int simd_request;     // keyword simd: yes (default) or no
+  int simd;             // this run uses the AVX2 loops (simd yes and the CPU has AVX2, FMA)
+  double simd_extract;  // simd as extract("simd") gives it (1.0 or 0.0)
 
   int comm_stage;
 
   void allocate();
   void grow_peratom();
+  int index_solid_rows(int nall);
   void grow_thread_arrays(int nt);
   void resolve_types();
   double parse_number(const char *keyword, const char *value, bool positive);
@@ -129,6 +151,17 @@ class PairSPHAdami : public Pair {
   void force_range(int iifrom, int iito, double *fr, const PairBuffer &solidp,
                    const PairBuffer &bodyp);
   static void rigid_rotation(const double *fit, double *omega);
+
+  // AVX2 rows of fluid atoms (state[j].x holds the positions, state[j].v[0] != 0 marks a
+  // solid j during the density pass)
+  static bool cpu_has_avx2();
+#if SUSP_HAVE_AVX2
+  template <int NEWTON>
+  double density_row_avx2(int i, const int *jlist, int jnum, double *nd, KernelPair *out,
+                          int &nout) const;
+  template <int NEWTON, int UNIFORM_MU>
+  void force_row_avx2(int i, const int *jlist, int jnum, dbl3 *f, double *fi) const;
+#endif
 };
 
 //! sph/adami/omp: the same passes run by the threads of 'package omp' (comm->nthreads)

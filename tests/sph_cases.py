@@ -22,9 +22,9 @@ PARAMS = {
 
 
 def channel_config(nx=8, ny=8, fluid_layers=8, wall_layers=4, seed=7, jitter=0.12,
-                   body_radius=1.3, omega=None):
+                   body_radius=1.3, omega=None, mu2=PARAMS["mu2"]):
     """A periodic channel (x, y) with walls in z, jittered positions, random velocities,
-    a solid cluster inside the fluid and a layer of the second fluid type.
+    a solid cluster inside the fluid and a layer of the second fluid type (viscosity mu2).
 
     With ``omega`` the cluster is a rigid body (molecule 1) moving with v = V + omega x r.
     """
@@ -57,7 +57,7 @@ def channel_config(nx=8, ny=8, fluid_layers=8, wall_layers=4, seed=7, jitter=0.1
     box = np.array([[0.0, nx * dx], [0.0, ny * dx],
                     [-wall_layers * dx, (fluid_layers + wall_layers) * dx]])
     return {"x": x, "v": v, "type": types, "box": box, "periodic": (True, True, False),
-            "mol": mol, "omega": omega}
+            "mol": mol, "omega": omega, "mu2": mu2}
 
 
 def mass():
@@ -68,17 +68,18 @@ def support():
     return 3.4 * PARAMS["dx"]
 
 
-def pair_style_command(rigid: bool = False, omp: bool = False) -> str:
+def pair_style_command(rigid: bool = False, omp: bool = False, simd: bool = True) -> str:
     p = PARAMS
     g = " ".join(repr(x) for x in p["gravity"])
     return (f"pair_style sph/adami{'/omp' if omp else ''} fluid {FLUID} {FLUID2} solid {SOLID} rho0 {p['rho0']} "
             f"c {p['c']} mu {p['mu']} cutoff {support()!r} p0 {p['p0']} gravity {g}"
-            + (" rigid yes" if rigid else ""))
+            + (" rigid yes" if rigid else "") + ("" if simd else " simd no"))
 
 
-def setup_lammps(lmp, config, newton="on", threads=0):
+def setup_lammps(lmp, config, newton="on", threads=0, simd=True):
     """Load a configuration into a LAMMPS instance and compute forces (run 0); with
-    ``threads``, by sph/adami/omp on that many OpenMP threads."""
+    ``threads``, by sph/adami/omp on that many OpenMP threads; with ``simd=False``, on the
+    scalar loops only."""
     (xlo, xhi), (ylo, yhi), (zlo, zhi) = config["box"]
     pbc = " ".join("p" if p else "f" for p in config["periodic"])
     n = len(config["x"])
@@ -102,9 +103,9 @@ mass * {mass()!r}
         lmp.command("group body id " + " ".join(map(str, ids)))
         lmp.command("set group body mol 1")
     lmp.commands_string(f"""
-{pair_style_command(rigid, omp=bool(threads))}
+{pair_style_command(rigid, omp=bool(threads), simd=simd)}
 pair_coeff * *
-pair_coeff {FLUID2} {FLUID2} viscosity {PARAMS['mu2']}
+pair_coeff {FLUID2} {FLUID2} viscosity {config.get('mu2', PARAMS['mu2'])!r}
 comm_modify vel yes
 neighbor {0.3 * PARAMS['dx']} bin
 fix fields all pair 1 sph/adami{'/omp' if threads else ''} number_density 0 pressure 0 solid_fraction 0
@@ -163,7 +164,7 @@ def reference_fields(config):
         extra = np.cross(np.asarray(config["omega"]), x_tilde_offset)
         V = np.where((in_body & has)[:, None], V + extra, V)
 
-    mu_type = {FLUID: p["mu"], FLUID2: p["mu2"], SOLID: 0.0}
+    mu_type = {FLUID: p["mu"], FLUID2: config.get("mu2", p["mu2"]), SOLID: 0.0}
     mu = np.array([mu_type[t] for t in types])
     both_fluid = ~solid[:, None] & ~solid[None, :]
     mu_ij = np.where(both_fluid, 2 * mu[:, None] * mu[None, :] /

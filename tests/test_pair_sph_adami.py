@@ -20,10 +20,20 @@ from conftest import mpirun_command
 HERE = Path(__file__).resolve().parent
 
 
-def _compute(new_lammps, config, newton="on", threads=0):
+def _compute(new_lammps, config, newton="on", threads=0, simd=True):
     lmp = new_lammps()
-    sph_cases.setup_lammps(lmp, config, newton, threads)
+    sph_cases.setup_lammps(lmp, config, newton, threads, simd)
     return sph_cases.lammps_fields(lmp)
+
+
+def _cpu_has_avx2():
+    try:
+        text = Path("/proc/cpuinfo").read_text()
+    except OSError:
+        return False
+    flags = next((line.split(":", 1)[1].split() for line in text.splitlines()
+                  if line.startswith("flags")), [])
+    return "avx2" in flags and "fma" in flags
 
 
 def _rel(a, b):
@@ -109,6 +119,25 @@ def test_openmp_threads_give_the_plain_style_to_round_off(new_lammps, newton, ri
     threaded = _compute(new_lammps, config, newton, threads=2)
     for key in ("f", "n", "p", "solid_fraction"):
         assert _rel(threaded[key], plain[key]) < 1e-12, key
+
+
+@pytest.mark.parametrize("newton", ["on", "off"])
+@pytest.mark.parametrize("mu2", [sph_cases.PARAMS["mu2"], sph_cases.PARAMS["mu"]],
+                         ids=["two-viscosities", "one-viscosity"])
+def test_simd_loops_give_the_scalar_loops_and_the_formulas(new_lammps, newton, mu2):
+    """simd yes (AVX2 rows of fluid atoms, where the CPU has AVX2) against simd no, and both
+    against the NumPy model; one viscosity takes the force loop's uniform-mu path."""
+    config = sph_cases.channel_config(mu2=mu2)
+    reference = sph_cases.reference_fields(config)
+    lmp = new_lammps()
+    sph_cases.setup_lammps(lmp, config, newton)
+    assert lmp.extract_pair("simd") == (1.0 if _cpu_has_avx2() else 0.0)
+    vector = sph_cases.lammps_fields(lmp)
+    scalar = _compute(new_lammps, config, newton, simd=False)
+    for key in ("f", "n", "p", "solid_fraction"):
+        assert _rel(vector[key], scalar[key]) < 1e-12, key
+    assert _rel(vector["f"], reference["f"]) < 1e-10
+    assert _rel(vector["n"], reference["n"]) < 1e-12
 
 
 def test_regression_against_stored_reference(new_lammps):
