@@ -82,7 +82,7 @@ PairSPHAdami::PairSPHAdami(LAMMPS *lmp) :
     have_solid(0), rigid(0), nmax(0), ndens(nullptr), press(nullptr), nsolid(nullptr),
     output(nullptr), noutput(0), solid_row(nullptr), sums(nullptr), nsum(0), maxrows(0),
     state(nullptr), nthreads(1),
-    ndens_thr(1), force_thr(3), uniform_mu(1), mu_uniform(0.0), simd_request(1), simd(0),
+    ndens_thr(1), force_thr(3), sums_thr(1), uniform_mu(1), mu_uniform(0.0), simd_request(1), simd(0),
     simd_extract(0.0), comm_stage(COMM_DENSITY)
 {
   gravity[0] = gravity[1] = gravity[2] = 0.0;
@@ -256,10 +256,12 @@ void PairSPHAdami::balance(int nt, bool fluid_only, std::vector<int> &bounds)
     return (fluid_only && kind[type[i]] != FLUID) ? 1.0 : 1.0 + numneigh[i];
   };
   // with fluid_only, thread t also has the solid pairs it found: its share of the lists
-  // is smaller by their number
+  // is smaller by their work, a scalar pair costing about twice a list entry of the
+  // vector loops (measured, benchmarks/LOG.md)
+  const double pair_work = simd ? 2.0 : 1.0;
   std::vector<double> extra(nt, 0.0);
   if (fluid_only)
-    for (int t = 0; t < nt; t++) extra[t] = solid_pairs[t].n;
+    for (int t = 0; t < nt; t++) extra[t] = pair_work * solid_pairs[t].n;
   double total = 0.0;
   for (int ii = 0; ii < inum; ii++) total += work(ii);
   for (int t = 0; t < nt; t++) total += extra[t];
@@ -310,7 +312,7 @@ void PairSPHAdami::density_range(int iifrom, int iito, double *nd, PairBuffer &s
       int nout = 0;
 #if SUSP_HAVE_AVX2
       if (simd) {
-        nd[i] += density_row_avx2<NEWTON>(i, jlist, jnum, nd, out, nout);
+        nd[i] += density_row_avx2<NEWTON, 0>(i, jlist, jnum, nd, out, nout);
         sfp.n += nout;
         continue;
       }
@@ -333,6 +335,13 @@ void PairSPHAdami::density_range(int iifrom, int iito, double *nd, PairBuffer &s
       KernelPair *out = solidp.data.data() + solidp.n;
       int nout = 0;
       const tagint imol = molecule ? molecule[i] : 0;
+#if SUSP_HAVE_AVX2
+      if (simd && imol == 0) {
+        nd[i] += density_row_avx2<NEWTON, 1>(i, jlist, jnum, nd, out, nout);
+        solidp.n += nout;
+        continue;
+      }
+#endif
       for (int jj = 0; jj < jnum; jj++) {
         const int j = jlist[jj] & NEIGHMASK;
         const double delx = xtmp - x[j].x;
@@ -404,76 +413,71 @@ void PairSPHAdami::adami_pass(int nt)
     for (int i = 0; i < nall; i++) nsolid[i] = 0.0;
     return;
   }
-  index_solid_rows(nall);
+  // each thread adds the pairs it found into its own copy of the sums and of nsolid (thread
+  // 0 into the atoms' arrays); the copies are summed afterwards
+  const int nrowvals = index_solid_rows(nall) * nsum;
   const int *row = solid_row;
-
-  // thread t owns the sums of the atoms [lo, hi): it reads every pair and adds those whose
-  // solid (Adami sums) or fluid (solid fraction) atom it owns, in the order of one thread
+  sums_thr.grow(nt, maxrows * nsum);
 #if defined(_OPENMP)
 #pragma omp parallel num_threads(nt)
 #endif
   {
-    int lo, hi;
-    SuspUtils::thread_range(nall, susp_thread_id(), nt, lo, hi);
-    for (int i = lo; i < hi; i++) {
-      nsolid[i] = 0.0;
-      if (row[i] >= 0)
-        for (int k = 0; k < nsum; k++) sums[row[i]][k] = 0.0;
+    const int tid = susp_thread_id();
+    double *ns = ndens_thr.slot(tid, nsolid, nall);    // free again after the density pass
+    double *sm = sums_thr.slot(tid, sums[0], nrowvals);
+    if (tid == 0) {
+      for (int i = 0; i < nall; i++) ns[i] = 0.0;
+      for (int k = 0; k < nrowvals; k++) sm[k] = 0.0;
     }
-#if defined(_OPENMP)
-#pragma omp barrier
-#endif
-    for (const auto *buffers : {&sf_pairs, &solid_pairs})
-      for (int b = 0; b < nt; b++) {
-        const PairBuffer &buffer = (*buffers)[b];
-        for (int k = 0; k < buffer.n; k++) {
-          const KernelPair &pr = buffer.data[k];
-          const int s = pr.s, f = pr.f;
-          const double w = pr.w;
-          if (f >= lo && f < hi && (newton_pair || f < nlocal)) nsolid[f] += w;
-          if (s < lo || s >= hi || (!newton_pair && s >= nlocal)) continue;
-          const double rho_f = (rmass ? rmass[f] : mass[type[f]]) * ndens[f];
-          const double rw = rho_f * w;
-          double *sum = sums[row[s]];
-          sum[0] += w;
-          sum[1] += press[f] * w;
-          sum[2] += v[f][0] * w;
-          sum[3] += v[f][1] * w;
-          sum[4] += v[f][2] * w;
-          const double dx = x[s][0] - x[f][0], dy = x[s][1] - x[f][1], dz = x[s][2] - x[f][2];
-          sum[5] += dx * rw;
-          sum[6] += dy * rw;
-          sum[7] += dz * rw;
-          sum[8] += dx * w;
-          sum[9] += dy * w;
-          sum[10] += dz * w;
-        }
-      }
-
-    // rigid-motion fit: v_j - v_i = omega x (x_j - x_i) for atoms i, j of one body
-    for (int b = 0; b < nt; b++) {
-      const PairBuffer &buffer = body_pairs[b];
+    for (const auto *buffers : {&sf_pairs, &solid_pairs}) {
+      const PairBuffer &buffer = (*buffers)[tid];
       for (int k = 0; k < buffer.n; k++) {
         const KernelPair &pr = buffer.data[k];
-        const int i = pr.s, j = pr.f;
-        const bool own_i = i >= lo && i < hi;
-        const bool own_j = j >= lo && j < hi && (newton_pair || j < nlocal);
-        if (!own_i && !own_j) continue;
+        const int s = pr.s, f = pr.f;
         const double w = pr.w;
-        const double d[3] = {x[j][0] - x[i][0], x[j][1] - x[i][1], x[j][2] - x[i][2]};
-        const double rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-        const double dv[3] = {v[j][0] - v[i][0], v[j][1] - v[i][1], v[j][2] - v[i][2]};
-        const double m[9] = {w * (rsq - d[0] * d[0]), -w * d[0] * d[1], -w * d[0] * d[2],
-                             w * (rsq - d[1] * d[1]), -w * d[1] * d[2], w * (rsq - d[2] * d[2]),
-                             w * (d[1] * dv[2] - d[2] * dv[1]), w * (d[2] * dv[0] - d[0] * dv[2]),
-                             w * (d[0] * dv[1] - d[1] * dv[0])};
-        if (own_i)
-          for (int c = 0; c < 9; c++) sums[row[i]][RIGID0 + c] += m[c];
-        if (own_j)
-          for (int c = 0; c < 9; c++) sums[row[j]][RIGID0 + c] += m[c];
+        if (newton_pair || f < nlocal) ns[f] += w;
+        if (!newton_pair && s >= nlocal) continue;
+        const double rho_f = (rmass ? rmass[f] : mass[type[f]]) * ndens[f];
+        const double rw = rho_f * w;
+        double *sum = sm + (size_t) row[s] * nsum;
+        sum[0] += w;
+        sum[1] += press[f] * w;
+        sum[2] += v[f][0] * w;
+        sum[3] += v[f][1] * w;
+        sum[4] += v[f][2] * w;
+        const double dx = x[s][0] - x[f][0], dy = x[s][1] - x[f][1], dz = x[s][2] - x[f][2];
+        sum[5] += dx * rw;
+        sum[6] += dy * rw;
+        sum[7] += dz * rw;
+        sum[8] += dx * w;
+        sum[9] += dy * w;
+        sum[10] += dz * w;
+      }
+    }
+
+    // rigid-motion fit: v_j - v_i = omega x (x_j - x_i) for atoms i, j of one body
+    const PairBuffer &buffer = body_pairs[tid];
+    for (int k = 0; k < buffer.n; k++) {
+      const KernelPair &pr = buffer.data[k];
+      const int i = pr.s, j = pr.f;    // i owned (from the half list)
+      const double w = pr.w;
+      const double d[3] = {x[j][0] - x[i][0], x[j][1] - x[i][1], x[j][2] - x[i][2]};
+      const double rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+      const double dv[3] = {v[j][0] - v[i][0], v[j][1] - v[i][1], v[j][2] - v[i][2]};
+      const double m[9] = {w * (rsq - d[0] * d[0]), -w * d[0] * d[1], -w * d[0] * d[2],
+                           w * (rsq - d[1] * d[1]), -w * d[1] * d[2], w * (rsq - d[2] * d[2]),
+                           w * (d[1] * dv[2] - d[2] * dv[1]), w * (d[2] * dv[0] - d[0] * dv[2]),
+                           w * (d[0] * dv[1] - d[1] * dv[0])};
+      double *fit_i = sm + (size_t) row[i] * nsum + RIGID0;
+      for (int c = 0; c < 9; c++) fit_i[c] += m[c];
+      if (newton_pair || j < nlocal) {
+        double *fit_j = sm + (size_t) row[j] * nsum + RIGID0;
+        for (int c = 0; c < 9; c++) fit_j[c] += m[c];
       }
     }
   }
+  sums_thr.reduce(sums[0], nt, nrowvals);
+  ndens_thr.reduce(nsolid, nt, nall);
 
   if (newton_pair) {
     comm_stage = COMM_ADAMI_SUMS;
@@ -1101,7 +1105,7 @@ double PairSPHAdami::memory_usage()
   double bytes = Pair::memory_usage();
   bytes += (double) nmax * (3 * sizeof(double) + sizeof(int) + sizeof(AtomState));
   bytes += (double) noutput * sizeof(double) + (double) maxrows * nsum * sizeof(double);
-  bytes += ndens_thr.bytes() + force_thr.bytes();
+  bytes += ndens_thr.bytes() + force_thr.bytes() + sums_thr.bytes();
   for (const auto *buffers : {&sf_pairs, &solid_pairs, &body_pairs})
     for (const auto &b : *buffers) bytes += (double) b.data.capacity() * sizeof(KernelPair);
   return bytes;

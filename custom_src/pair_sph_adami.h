@@ -105,7 +105,7 @@ class PairSPHAdami : public Pair {
     int s, f;
     double w;
   };
-  struct PairBuffer {
+  struct alignas(64) PairBuffer {    // one cache line per thread's buffer: no false sharing
     std::vector<KernelPair> data;
     int n = 0;
     // room for extra more pairs; grows by a quarter beyond the need (reserve first: a
@@ -125,6 +125,7 @@ class PairSPHAdami : public Pair {
   int nthreads;
   SuspUtils::ThreadArrays ndens_thr;    // number density, 1 per atom
   SuspUtils::ThreadArrays force_thr;    // forces, 3 per atom
+  SuspUtils::ThreadArrays sums_thr;     // Adami sums, nsum per solid row
   std::vector<PairBuffer> sf_pairs, solid_pairs, body_pairs;    // one per thread
   std::vector<int> split_density, split_force;    // ilist range of each thread per pass
   int uniform_mu;       // every fluid type has the same viscosity mu_uniform: the force pass
@@ -152,11 +153,11 @@ class PairSPHAdami : public Pair {
                    const PairBuffer &bodyp);
   static void rigid_rotation(const double *fit, double *omega);
 
-  // AVX2 rows of fluid atoms (state[j].x holds the positions, state[j].v[0] != 0 marks a
-  // solid j during the density pass)
+  // AVX2 rows of fluid atoms and of solid atoms outside rigid bodies (state[j].x holds the
+  // positions, state[j].v[0] != 0 marks a solid j during the density pass)
   static bool cpu_has_avx2();
 #if SUSP_HAVE_AVX2
-  template <int NEWTON>
+  template <int NEWTON, int SOLID_I>
   double density_row_avx2(int i, const int *jlist, int jnum, double *nd, KernelPair *out,
                           int &nout) const;
   template <int NEWTON, int UNIFORM_MU>

@@ -62,11 +62,13 @@ SUSP_AVX2 inline double hsum(__m256d v)
 }    // namespace
 
 /* ----------------------------------------------------------------------
-   density pass, fluid atom i: returns sum_j W_ij over its list, adds W_ij to nd[j], and
-   appends the pairs with a solid j (state[j].v[0] != 0 during this pass) to out
+   density pass, atom i: returns sum_j W_ij over its list, adds W_ij to nd[j], and appends
+   the solid-fluid pairs to out: for a fluid i those with a solid j (state[j].v[0] != 0
+   during this pass), for a solid i (SOLID_I, not an atom of a rigid body) those with a
+   fluid j
 ------------------------------------------------------------------------- */
 
-template <int NEWTON>
+template <int NEWTON, int SOLID_I>
 SUSP_AVX2 double PairSPHAdami::density_row_avx2(int i, const int *jlist, int jnum, double *nd,
                                                 KernelPair *out, int &nout) const
 {
@@ -108,10 +110,12 @@ SUSP_AVX2 double PairSPHAdami::density_row_avx2(int i, const int *jlist, int jnu
     _mm256_store_pd(wk, w);
     for (int k = 0; k < 4; k++)
       if (NEWTON || j[k] < nlocal) nd[j[k]] += wk[k];
-    const int solid_mask = mask & _mm256_movemask_pd(_mm256_cmp_pd(solid, zero, _CMP_NEQ_OQ));
-    if (solid_mask)
+    const int other = mask & _mm256_movemask_pd(_mm256_cmp_pd(solid, zero, SOLID_I ? _CMP_EQ_OQ
+                                                                                 : _CMP_NEQ_OQ));
+    if (other)
       for (int k = 0; k < 4; k++)
-        if (solid_mask & (1 << k)) out[nout++] = {j[k], i, wk[k]};
+        if (other & (1 << k)) out[nout++] = SOLID_I ? KernelPair{i, j[k], wk[k]}
+                                                    : KernelPair{j[k], i, wk[k]};
   }
   double ni = hsum(acc);
   const double xs = st[i].x[0], ys = st[i].x[1], zs = st[i].x[2];
@@ -126,7 +130,8 @@ SUSP_AVX2 double PairSPHAdami::density_row_avx2(int i, const int *jlist, int jnu
     const double w = wn * a2 * a2 * a2 * (1.0 + 6.0 * q + (35.0 / 3.0) * q * q);
     ni += w;
     if (NEWTON || j < nlocal) nd[j] += w;
-    if (st[j].v[0] != 0.0) out[nout++] = {j, i, w};
+    if (SOLID_I ? st[j].v[0] == 0.0 : st[j].v[0] != 0.0)
+      out[nout++] = SOLID_I ? KernelPair{i, j, w} : KernelPair{j, i, w};
   }
   return ni;
 }
@@ -238,10 +243,14 @@ SUSP_AVX2 void PairSPHAdami::force_row_avx2(int i, const int *jlist, int jnum, d
   fi[2] += fzi;
 }
 
-template double PairSPHAdami::density_row_avx2<0>(int, const int *, int, double *, KernelPair *,
-                                                  int &) const;
-template double PairSPHAdami::density_row_avx2<1>(int, const int *, int, double *, KernelPair *,
-                                                  int &) const;
+template double PairSPHAdami::density_row_avx2<0, 0>(int, const int *, int, double *,
+                                                     KernelPair *, int &) const;
+template double PairSPHAdami::density_row_avx2<0, 1>(int, const int *, int, double *,
+                                                     KernelPair *, int &) const;
+template double PairSPHAdami::density_row_avx2<1, 0>(int, const int *, int, double *,
+                                                     KernelPair *, int &) const;
+template double PairSPHAdami::density_row_avx2<1, 1>(int, const int *, int, double *,
+                                                     KernelPair *, int &) const;
 template void PairSPHAdami::force_row_avx2<0, 0>(int, const int *, int, dbl3 *, double *) const;
 template void PairSPHAdami::force_row_avx2<0, 1>(int, const int *, int, dbl3 *, double *) const;
 template void PairSPHAdami::force_row_avx2<1, 0>(int, const int *, int, dbl3 *, double *) const;
