@@ -52,7 +52,7 @@ def part_speed(work: Path, size: int, steps: int, repeat: int) -> None:
     print(f"{'cores':<16} {'style':<34} {'atoms':>7} {'neigh/atom':>10} {'M atom-steps/s':>15}")
     cases = [("1 rank", {"ranks": 1}), ("2 ranks", {"ranks": 2}),
              ("1 rank 1 thread", {"threads": 1}), ("1 rank 2 threads", {"threads": 2})]
-    rates = {}
+    rates, runs, refs = {}, {}, {}
     for label, kw in cases:
         ranks, threads = kw.get("ranks", 1), kw.get("threads", 0)
         ref = best(lambda: cs.builtin(ranks, size, steps, work, threads), repeat)
@@ -63,12 +63,20 @@ def part_speed(work: Path, size: int, steps: int, repeat: int) -> None:
                   f"{r['rate'] / 1e6:>15.3f}")
         print(f"{label:<16} {'ratio ours/built-in':<34} {'':>7} {'':>10} "
               f"{own['rate'] / ref['rate']:>15.2f}")
-        rates[label] = own["rate"]
+        rates[label], runs[label], refs[label] = own["rate"], own, ref
     same_skin = best(lambda: cs.ours(1, size, steps, work, skin=0.3), repeat)
     print(f"{'1 rank':<16} {'sph/adami, skin 0.3 dx (built-in)':<34} {same_skin['atoms']:>7} "
           f"{same_skin['neighs']:>10.1f} {same_skin['rate'] / 1e6:>15.3f}")
+    print(f"{'1 rank':<16} {'ratio at equal list entries':<34} {'':>7} {'':>10} "
+          f"{same_skin['rate'] / refs['1 rank']['rate']:>15.2f}")
+
+    def pair_seconds(r):
+        return r["seconds"] * r["shares"].get("Pair", 0.0) / 100.0
+
+    one, two = runs["1 rank 1 thread"], runs["1 rank 2 threads"]
     print(f"\n2 threads / 1 thread (sph/adami/omp): "
-          f"{rates['1 rank 2 threads'] / rates['1 rank 1 thread']:.2f}\n")
+          f"{rates['1 rank 2 threads'] / rates['1 rank 1 thread']:.2f} for the run, "
+          f"{pair_seconds(one) / pair_seconds(two):.2f} for the pair style (LAMMPS's Pair time)\n")
 
 
 def part_scaling(work: Path, sizes: list[int], budget: float) -> None:

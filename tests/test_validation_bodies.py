@@ -8,6 +8,7 @@ import copy
 import math
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from lammps_susp import analysis, run, scene_from_dict, theory
@@ -134,3 +135,63 @@ def test_spheroid_turns_in_its_jeffery_orbit(spheroid):
 def test_spheroid_half_period_within_5_percent_of_eq_28(spheroid):
     result, _ = spheroid
     assert abs(result["period_rel_error"]) <= 0.05, result["period_rel_error"]
+
+
+# Dilute suspension: Einstein's 1 + 2.5 phi (issue 4, item 9)
+
+def _einstein_intrinsic_viscosity(tmp_path, lattice_radius: int) -> tuple[float, int]:
+    """(mu_r - 1)/phi of one sphere of radius a = n dx on the centre plane of a channel
+    H = 10 a high and 10 a x 10 a across (periodic: a square array of spheres), dx = 1 mm,
+    nu = 1e-3 m^2/s, shear rate 1 1/s (Re_p = gamma a^2/nu <= 0.009), fluid started with the
+    Couette profile. mu_r is the relative viscosity from the wall forces (rheology.csv)
+    divided by that of the same channel without the sphere (which removes the walls' own
+    -0.3 %), both averaged over t = 0.5-0.75 H^2/nu, after the sphere's disturbance has
+    crossed to the walls ((H/2)^2/nu = 0.25 H^2/nu). phi = N dx^3/(L^2 H) with the N lattice
+    particles of the sphere. Returns it and N."""
+    h = 10 * lattice_radius * 1e-3
+    viscous_time = h * h / 1.0e-3
+    values = {}
+    for with_sphere in (True, False):
+        data = {
+            "scene": {"name": "einstein"},
+            "domain": {"lx": h, "ly": h, "height": h, "resolution": 10 * lattice_radius},
+            "fluid": {"density": 1000.0, "viscosity": 1.0, "initial_velocity": "couette"},
+            "walls": {"speed": h / 2},
+            "run": {"end_time": 0.75 * viscous_time, "output_interval": 0.025 * viscous_time},
+        }
+        if with_sphere:
+            data["bodies"] = [{"shape": "sphere", "radius": lattice_radius * 1e-3,
+                               "center": [h / 2] * 3}]
+        out = tmp_path / f"a{lattice_radius}-{'sphere' if with_sphere else 'fluid'}"
+        result = run(scene_from_dict(data), out, threads=2, progress=False)
+        rheology = pd.read_csv(out / "rheology.csv")
+        late = rheology[rheology.time >= 0.5 * viscous_time * (1 - 1e-9)]
+        values[with_sphere] = late.relative_viscosity.mean()
+        if with_sphere:
+            n = result.summary["bodies"][0]["n_particles"]
+    phi = n * 1e-9 / h**3
+    return (values[True] / values[False] - 1.0) / phi, n
+
+
+def test_dilute_spheres_raise_the_viscosity_as_einstein(tmp_path):
+    """Einstein's intrinsic viscosity 2.5 from spheres of radius 2 and 3 lattice spacings,
+    extrapolated in the resolution: the measured value converges at second order in dx/a
+    (seen: 1.67 at a = 2 dx, 2.16 at 3 dx, 2.30 at 4 dx, not run here), so Richardson's
+    (9 c_3 - 4 c_2)/5 removes the leading error (seen: 2.56; from 3 and 4 dx: 2.49).
+
+    Tolerance 8 %: the remaining discretisation error (the two extrapolations differ by
+    2.5 %), the walls 5 radii from the sphere (they raise its stresslet by O((a/h)^3), about
+    1 % per wall times a coefficient of order one), the periodic images (O(phi), phi =
+    0.005) and the averaging window (the ratio still grows by about 1 % of the rise after
+    it). A sphere that did not turn with the flow would give 4 instead of 2.5, and every
+    missing 0.1 dx of hydrodynamic radius -10 % at a = 3 dx."""
+    c2, n2 = _einstein_intrinsic_viscosity(tmp_path, 2)
+    c3, n3 = _einstein_intrinsic_viscosity(tmp_path, 3)
+    assert (n2, n3) == (32, 136)
+    assert c2 < c3, (c2, c3)    # converging with the resolution
+    extrapolated = (9.0 * c3 - 4.0 * c2) / 5.0
+    phi = 0.005
+    einstein = (theory.einstein_relative_viscosity(phi) - 1.0) / phi
+    assert abs(extrapolated - einstein) <= 0.08 * einstein, (
+        f"(mu_r - 1)/phi: {c2:.3f} (a = 2 dx), {c3:.3f} (3 dx), extrapolated "
+        f"{extrapolated:.3f}, Einstein {einstein:.3f}")
