@@ -119,7 +119,7 @@ def spheroid(tmp_path_factory):
 
 def test_spheroid_turns_in_its_jeffery_orbit(spheroid):
     """Regression guard for the orbit: the axis stays in the flow-gradient plane, turns the
-    right way, and the half period is within 10 % of eq. 28 (seen: +6 %, see next test)."""
+    right way, and the half period is within 10 % of eq. 28 (seen: +9.7 %, see next test)."""
     result, traj = spheroid
     assert result["n_half_periods"] == 1
     assert np.allclose(traj.theta, math.pi / 2, atol=1e-6)
@@ -130,8 +130,9 @@ def test_spheroid_turns_in_its_jeffery_orbit(spheroid):
 
 @pytest.mark.xfail(strict=True, raises=AssertionError,
                    reason="known: the discretised spheroid (3 particles across its half "
-                          "minor axis) turns in a period 5-6 % longer than eq. 28; it behaves "
-                          "like r_e = 1.65 (see the README, Bodies: accuracy)")
+                          "minor axis) turns in a period 9.7 % longer than eq. 28 (13.4 % at 2, "
+                          "7.1 % at 4 particles); it behaves like r_e = 1.83 (see the README, "
+                          "Bodies: accuracy of discretised bodies)")
 def test_spheroid_half_period_within_5_percent_of_eq_28(spheroid):
     result, _ = spheroid
     assert abs(result["period_rel_error"]) <= 0.05, result["period_rel_error"]
