@@ -113,27 +113,6 @@ PairSPHAdami::~PairSPHAdami()
   }
 }
 
-/* ----------------------------------------------------------------------
-   Wendland C4 kernel at rsq < R^2 (inv_r = 1/R): W, and dW/dr / r with
-   dwr_norm = -495/(32 pi R^4) (56/3) / R
-------------------------------------------------------------------------- */
-
-static inline double kernel_w(double rsq, double inv_r, double w_norm)
-{
-  const double q = sqrt(rsq) * inv_r;
-  const double a = 1.0 - q;
-  const double a2 = a * a;
-  return w_norm * a2 * a2 * a2 * (1.0 + 6.0 * q + (35.0 / 3.0) * q * q);
-}
-
-static inline double dw_over_r(double rsq, double inv_r, double dwr_norm)
-{
-  const double q = sqrt(rsq) * inv_r;
-  const double a = 1.0 - q;
-  const double a2 = a * a;
-  return dwr_norm * a2 * a2 * a * (1.0 + 5.0 * q);
-}
-
 /* ---------------------------------------------------------------------- */
 
 void PairSPHAdami::compute(int eflag, int vflag)
@@ -256,9 +235,9 @@ void PairSPHAdami::balance(int nt, bool fluid_only, std::vector<int> &bounds)
     return (fluid_only && kind[type[i]] != FLUID) ? 1.0 : 1.0 + numneigh[i];
   };
   // with fluid_only, thread t also has the solid pairs it found: its share of the lists
-  // is smaller by their work, a scalar pair costing about twice a list entry of the
+  // is smaller by their work, a scalar pair costing about 1.75 list entries of the
   // vector loops (measured, benchmarks/LOG.md)
-  const double pair_work = simd ? 2.0 : 1.0;
+  const double pair_work = simd ? 1.75 : 1.0;
   std::vector<double> extra(nt, 0.0);
   if (fluid_only)
     for (int t = 0; t < nt; t++) extra[t] = pair_work * solid_pairs[t].n;
@@ -573,11 +552,8 @@ void PairSPHAdami::force_range(int iifrom, int iito, double *fr, const PairBuffe
   auto apply = [&](int i, int j, const AtomState &si, const AtomState &sj, double delx,
                    double dely, double delz, double dwr, double mu, double &fxi, double &fyi,
                    double &fzi) {
-    const double fpress = -(si.pn2 + sj.pn2) * dwr;             // times (x_i - x_j)
-    const double fvisc = (si.inv_n2 + sj.inv_n2) * mu * dwr;    // times (v_i - v_j)
-    const double fx = fpress * delx + fvisc * (si.v[0] - sj.v[0]);
-    const double fy = fpress * dely + fvisc * (si.v[1] - sj.v[1]);
-    const double fz = fpress * delz + fvisc * (si.v[2] - sj.v[2]);
+    double fx, fy, fz;
+    pair_force(si, sj, delx, dely, delz, dwr, mu, fx, fy, fz);
     fxi += fx;
     fyi += fy;
     fzi += fz;
@@ -778,25 +754,12 @@ void PairSPHAdami::settings(int narg, char **arg)
       need(3);
       for (int k = 0; k < 3; k++) gravity[k] = parse_number("gravity", arg[iarg + 1 + k], false);
       iarg += 4;
-    } else if (strcmp(key, "simd") == 0) {
+    } else if (strcmp(key, "simd") == 0 || strcmp(key, "rigid") == 0) {
       need(1);
-      if (strcmp(arg[iarg + 1], "yes") == 0)
-        simd_request = 1;
-      else if (strcmp(arg[iarg + 1], "no") == 0)
-        simd_request = 0;
-      else
-        error->all(FLERR, "Pair style sph/adami: simd must be yes or no, got '{}'",
-                   arg[iarg + 1]);
-      iarg += 2;
-    } else if (strcmp(key, "rigid") == 0) {
-      need(1);
-      if (strcmp(arg[iarg + 1], "yes") == 0)
-        rigid = 1;
-      else if (strcmp(arg[iarg + 1], "no") == 0)
-        rigid = 0;
-      else
-        error->all(FLERR, "Pair style sph/adami: rigid must be yes or no, got '{}'",
-                   arg[iarg + 1]);
+      const char *value = arg[iarg + 1];
+      if (strcmp(value, "yes") != 0 && strcmp(value, "no") != 0)
+        error->all(FLERR, "Pair style sph/adami: {} must be yes or no, got '{}'", key, value);
+      (key[0] == 's' ? simd_request : rigid) = (strcmp(value, "yes") == 0);
       iarg += 2;
     } else if (strcmp(key, "fluid") == 0 || strcmp(key, "solid") == 0) {
       auto &spec = (key[0] == 'f') ? fluid_spec : solid_spec;

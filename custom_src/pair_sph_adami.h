@@ -16,6 +16,7 @@
 #include "pair.h"
 #include "susp_utils.h"
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -152,6 +153,34 @@ class PairSPHAdami : public Pair {
   void force_range(int iifrom, int iito, double *fr, const PairBuffer &solidp,
                    const PairBuffer &bodyp);
   static void rigid_rotation(const double *fit, double *omega);
+
+  // Wendland C4 kernel at rsq < R^2 (inv_r = 1/R): W, and dW/dr / r with
+  // dwr_norm = -495/(32 pi R^4) (56/3) / R
+  static double kernel_w(double rsq, double inv_r, double w_norm)
+  {
+    const double q = sqrt(rsq) * inv_r;
+    const double a = 1.0 - q;
+    const double a2 = a * a;
+    return w_norm * a2 * a2 * a2 * (1.0 + 6.0 * q + (35.0 / 3.0) * q * q);
+  }
+  static double dw_over_r(double rsq, double inv_r, double dwr_norm)
+  {
+    const double q = sqrt(rsq) * inv_r;
+    const double a = 1.0 - q;
+    const double a2 = a * a;
+    return dwr_norm * a2 * a2 * a * (1.0 + 5.0 * q);
+  }
+  // the force on i from j (the model in the .cpp), dwr = dW/dr / r; a solid's state
+  // carries p*, v*
+  static void pair_force(const AtomState &si, const AtomState &sj, double delx, double dely,
+                         double delz, double dwr, double mu, double &fx, double &fy, double &fz)
+  {
+    const double fpress = -(si.pn2 + sj.pn2) * dwr;             // times (x_i - x_j)
+    const double fvisc = (si.inv_n2 + sj.inv_n2) * mu * dwr;    // times (v_i - v_j)
+    fx = fpress * delx + fvisc * (si.v[0] - sj.v[0]);
+    fy = fpress * dely + fvisc * (si.v[1] - sj.v[1]);
+    fz = fpress * delz + fvisc * (si.v[2] - sj.v[2]);
+  }
 
   // AVX2 rows of fluid atoms and of solid atoms outside rigid bodies (state[j].x holds the
   // positions, state[j].v[0] != 0 marks a solid j during the density pass)

@@ -1,5 +1,5 @@
 /* ----------------------------------------------------------------------
-   lammps-susp: AVX2 inner loops of pair style sph/adami for fluid atoms
+   lammps-susp: AVX2 inner loops of pair style sph/adami for fluid and wall atoms
 
    The same arithmetic as the scalar loops in pair_sph_adami.cpp (kernel and force formulas
    there), on four neighbours at a time: their AtomState rows are loaded whole (one cache
@@ -8,7 +8,7 @@
    (n_j, F_j) are scattered one by one. Results differ from the scalar loops by round-off
    only (fused multiply-adds, the order of the sums over j).
 
-   Compiled for AVX2 and FMA through the target attribute, so the plugin still loads on any
+   Compiled for AVX2 and FMA by #pragma GCC target (this file only), so the plugin loads on any
    x86-64 CPU; PairSPHAdami uses these loops only when the CPU has both (and simd yes).
 ------------------------------------------------------------------------- */
 
@@ -16,6 +16,8 @@
 
 #include "atom.h"
 #include "neigh_list.h"
+
+#include <algorithm>
 
 #if SUSP_HAVE_AVX2
 #include <immintrin.h>
@@ -35,12 +37,14 @@ bool PairSPHAdami::cpu_has_avx2()
 
 #if SUSP_HAVE_AVX2
 
-#define SUSP_AVX2 __attribute__((target("avx2,fma")))
+// everything below (lambdas included) is compiled for AVX2 and FMA
+#pragma GCC push_options
+#pragma GCC target("avx2,fma")
 
 namespace {
 
 // columns of four 4-double rows r0..r3: c0 = (r0[0], r1[0], r2[0], r3[0]), ...
-SUSP_AVX2 inline void transpose4(__m256d r0, __m256d r1, __m256d r2, __m256d r3, __m256d &c0,
+inline void transpose4(__m256d r0, __m256d r1, __m256d r2, __m256d r3, __m256d &c0,
                                  __m256d &c1, __m256d &c2, __m256d &c3)
 {
   const __m256d t0 = _mm256_unpacklo_pd(r0, r1);    // r0[0] r1[0] r0[2] r1[2]
@@ -53,10 +57,53 @@ SUSP_AVX2 inline void transpose4(__m256d r0, __m256d r1, __m256d r2, __m256d r3,
   c3 = _mm256_permute2f128_pd(t1, t3, 0x31);
 }
 
-SUSP_AVX2 inline double hsum(__m256d v)
+inline double hsum(__m256d v)
 {
   const __m128d s = _mm_add_pd(_mm256_castpd256_pd128(v), _mm256_extractf128_pd(v, 1));
   return _mm_cvtsd_f64(_mm_add_sd(s, _mm_unpackhi_pd(s, s)));
+}
+
+// the next count (1-4) neighbours jlist[0..count) of an atom at (xi, yi, zi): their
+// indices, the first half of their state rows as columns (x, y, z and the row's 4th value,
+// v[0]), the distance vectors, r^2 and the mask of those inside the support; lanes beyond
+// count repeat the first neighbour and are masked out (their W and F are 0)
+struct Four {
+  int j[4];
+  __m256d dx, dy, dz, rsq, col3, inside;
+  int mask;
+};
+
+inline void load_four(const void *state_rows, const int *jlist, int count,
+                                __m256d xi, __m256d yi, __m256d zi, __m256d cutsq, Four &q)
+{
+  const auto *rows = (const double *) state_rows;    // 8 doubles per AtomState
+  for (int k = 0; k < 4; k++) q.j[k] = jlist[k < count ? k : 0] & NEIGHMASK;
+  __m256d xj, yj, zj;
+  transpose4(_mm256_load_pd(rows + 8 * (size_t) q.j[0]), _mm256_load_pd(rows + 8 * (size_t) q.j[1]),
+             _mm256_load_pd(rows + 8 * (size_t) q.j[2]), _mm256_load_pd(rows + 8 * (size_t) q.j[3]),
+             xj, yj, zj, q.col3);
+  q.dx = _mm256_sub_pd(xi, xj);
+  q.dy = _mm256_sub_pd(yi, yj);
+  q.dz = _mm256_sub_pd(zi, zj);
+  q.rsq = _mm256_fmadd_pd(q.dz, q.dz, _mm256_fmadd_pd(q.dy, q.dy, _mm256_mul_pd(q.dx, q.dx)));
+  q.inside = _mm256_cmp_pd(q.rsq, cutsq, _CMP_LT_OQ);
+  if (count < 4)
+    q.inside = _mm256_and_pd(q.inside, _mm256_castsi256_pd(_mm256_set_epi64x(
+                                           0, count > 2 ? -1 : 0, count > 1 ? -1 : 0, -1)));
+  q.mask = _mm256_movemask_pd(q.inside);
+}
+
+// body(four) for each group of four neighbours of which at least one is inside the support
+template <class Body>
+inline void for_each_four(const void *state_rows, const int *jlist, int jnum,
+                                    __m256d xi, __m256d yi, __m256d zi, __m256d cutsq,
+                                    Body body)
+{
+  for (int jj = 0; jj < jnum; jj += 4) {
+    Four four;
+    load_four(state_rows, jlist + jj, std::min(4, jnum - jj), xi, yi, zi, cutsq, four);
+    if (four.mask) body(four);
+  }
 }
 
 }    // namespace
@@ -69,7 +116,7 @@ SUSP_AVX2 inline double hsum(__m256d v)
 ------------------------------------------------------------------------- */
 
 template <int NEWTON, int SOLID_I>
-SUSP_AVX2 double PairSPHAdami::density_row_avx2(int i, const int *jlist, int jnum, double *nd,
+double PairSPHAdami::density_row_avx2(int i, const int *jlist, int jnum, double *nd,
                                                 KernelPair *out, int &nout) const
 {
   const AtomState *_noalias const st = state;
@@ -85,54 +132,28 @@ SUSP_AVX2 double PairSPHAdami::density_row_avx2(int i, const int *jlist, int jnu
   __m256d acc = zero;
   alignas(32) double wk[4];
 
-  int jj = 0;
-  for (; jj + 4 <= jnum; jj += 4) {
-    const int j[4] = {jlist[jj] & NEIGHMASK, jlist[jj + 1] & NEIGHMASK,
-                      jlist[jj + 2] & NEIGHMASK, jlist[jj + 3] & NEIGHMASK};
-    __m256d xj, yj, zj, solid;
-    transpose4(_mm256_load_pd(st[j[0]].x), _mm256_load_pd(st[j[1]].x),
-               _mm256_load_pd(st[j[2]].x), _mm256_load_pd(st[j[3]].x), xj, yj, zj, solid);
-    const __m256d dx = _mm256_sub_pd(xi, xj);
-    const __m256d dy = _mm256_sub_pd(yi, yj);
-    const __m256d dz = _mm256_sub_pd(zi, zj);
-    const __m256d rsq = _mm256_fmadd_pd(dz, dz, _mm256_fmadd_pd(dy, dy, _mm256_mul_pd(dx, dx)));
-    const __m256d inside = _mm256_cmp_pd(rsq, cutsq_v, _CMP_LT_OQ);
-    const int mask = _mm256_movemask_pd(inside);
-    if (!mask) continue;
+  for_each_four(st, jlist, jnum, xi, yi, zi, cutsq_v, [&](const Four four) {
+    const int *j = four.j;
     // W = wn (1-q)^6 (1 + 6q + 35/3 q^2)
-    const __m256d q = _mm256_mul_pd(_mm256_sqrt_pd(rsq), inv_r_v);
+    const __m256d q = _mm256_mul_pd(_mm256_sqrt_pd(four.rsq), inv_r_v);
     const __m256d a = _mm256_sub_pd(one, q);
     const __m256d a2 = _mm256_mul_pd(a, a);
     const __m256d a6 = _mm256_mul_pd(_mm256_mul_pd(a2, a2), a2);
     const __m256d poly = _mm256_fmadd_pd(q, _mm256_fmadd_pd(q, c35_3, six), one);
-    const __m256d w = _mm256_and_pd(_mm256_mul_pd(_mm256_mul_pd(wn_v, a6), poly), inside);
+    const __m256d w = _mm256_and_pd(_mm256_mul_pd(_mm256_mul_pd(wn_v, a6), poly), four.inside);
     acc = _mm256_add_pd(acc, w);
     _mm256_store_pd(wk, w);
     for (int k = 0; k < 4; k++)
       if (NEWTON || j[k] < nlocal) nd[j[k]] += wk[k];
-    const int other = mask & _mm256_movemask_pd(_mm256_cmp_pd(solid, zero, SOLID_I ? _CMP_EQ_OQ
-                                                                                 : _CMP_NEQ_OQ));
+    // the solid mark is the 4th value of a row during this pass
+    const int other = four.mask & _mm256_movemask_pd(_mm256_cmp_pd(
+                                      four.col3, zero, SOLID_I ? _CMP_EQ_OQ : _CMP_NEQ_OQ));
     if (other)
       for (int k = 0; k < 4; k++)
         if (other & (1 << k)) out[nout++] = SOLID_I ? KernelPair{i, j[k], wk[k]}
                                                     : KernelPair{j[k], i, wk[k]};
-  }
-  double ni = hsum(acc);
-  const double xs = st[i].x[0], ys = st[i].x[1], zs = st[i].x[2];
-  for (; jj < jnum; jj++) {
-    const int j = jlist[jj] & NEIGHMASK;
-    const double delx = xs - st[j].x[0], dely = ys - st[j].x[1], delz = zs - st[j].x[2];
-    const double rsq = delx * delx + dely * dely + delz * delz;
-    if (rsq >= cutsq_one) continue;
-    const double q = sqrt(rsq) * inv_r;
-    const double a = 1.0 - q;
-    const double a2 = a * a;
-    const double w = wn * a2 * a2 * a2 * (1.0 + 6.0 * q + (35.0 / 3.0) * q * q);
-    ni += w;
-    if (NEWTON || j < nlocal) nd[j] += w;
-    if (SOLID_I ? st[j].v[0] == 0.0 : st[j].v[0] != 0.0)
-      out[nout++] = SOLID_I ? KernelPair{i, j, w} : KernelPair{j, i, w};
-  }
+  });
+  const double ni = hsum(acc);
   return ni;
 }
 
@@ -142,7 +163,7 @@ SUSP_AVX2 double PairSPHAdami::density_row_avx2(int i, const int *jlist, int jnu
 ------------------------------------------------------------------------- */
 
 template <int NEWTON, int UNIFORM_MU>
-SUSP_AVX2 void PairSPHAdami::force_row_avx2(int i, const int *jlist, int jnum, dbl3 *f,
+void PairSPHAdami::force_row_avx2(int i, const int *jlist, int jnum, dbl3 *f,
                                             double *fi) const
 {
   const AtomState *_noalias const st = state;
@@ -162,29 +183,20 @@ SUSP_AVX2 void PairSPHAdami::force_row_avx2(int i, const int *jlist, int jnum, d
   __m256d fxa = _mm256_setzero_pd(), fya = fxa, fza = fxa;
   alignas(32) double fzk[4];
 
-  int jj = 0;
-  for (; jj + 4 <= jnum; jj += 4) {
-    const int j[4] = {jlist[jj] & NEIGHMASK, jlist[jj + 1] & NEIGHMASK,
-                      jlist[jj + 2] & NEIGHMASK, jlist[jj + 3] & NEIGHMASK};
-    __m256d xj, yj, zj, vxj, vyj, vzj, pn2j, inv_n2j;
-    transpose4(_mm256_load_pd(st[j[0]].x), _mm256_load_pd(st[j[1]].x),
-               _mm256_load_pd(st[j[2]].x), _mm256_load_pd(st[j[3]].x), xj, yj, zj, vxj);
-    const __m256d dx = _mm256_sub_pd(xi, xj);
-    const __m256d dy = _mm256_sub_pd(yi, yj);
-    const __m256d dz = _mm256_sub_pd(zi, zj);
-    const __m256d rsq = _mm256_fmadd_pd(dz, dz, _mm256_fmadd_pd(dy, dy, _mm256_mul_pd(dx, dx)));
-    const __m256d inside = _mm256_cmp_pd(rsq, cutsq_v, _CMP_LT_OQ);
-    if (!_mm256_movemask_pd(inside)) continue;
+  for_each_four(st, jlist, jnum, xi, yi, zi, cutsq_v, [&](const Four four) {
+    const int *j = four.j;
+    const __m256d dx = four.dx, dy = four.dy, dz = four.dz, vxj = four.col3;
+    __m256d vyj, vzj, pn2j, inv_n2j;
     transpose4(_mm256_load_pd(st[j[0]].x + 4), _mm256_load_pd(st[j[1]].x + 4),
                _mm256_load_pd(st[j[2]].x + 4), _mm256_load_pd(st[j[3]].x + 4), vyj, vzj, pn2j,
                inv_n2j);
     // dW/dr / r = dwr_norm (1-q)^5 (1 + 5q)
-    const __m256d q = _mm256_mul_pd(_mm256_sqrt_pd(rsq), inv_r_v);
+    const __m256d q = _mm256_mul_pd(_mm256_sqrt_pd(four.rsq), inv_r_v);
     const __m256d a = _mm256_sub_pd(one, q);
     const __m256d a2 = _mm256_mul_pd(a, a);
     const __m256d a5 = _mm256_mul_pd(_mm256_mul_pd(a2, a2), a);
     const __m256d dwr = _mm256_and_pd(
-        _mm256_mul_pd(_mm256_mul_pd(dwr_v, a5), _mm256_fmadd_pd(five, q, one)), inside);
+        _mm256_mul_pd(_mm256_mul_pd(dwr_v, a5), _mm256_fmadd_pd(five, q, one)), four.inside);
     // fpress = -(p_i/n_i^2 + p_j/n_j^2) dW/dr / r, fvisc = (1/n_i^2 + 1/n_j^2) mu dW/dr / r
     const __m256d fpress = _mm256_mul_pd(_mm256_add_pd(pn2i, pn2j), dwr);
     const __m256d mu_v = UNIFORM_MU ? mu_uniform_v
@@ -209,35 +221,8 @@ SUSP_AVX2 void PairSPHAdami::force_row_avx2(int i, const int *jlist, int jnum, d
       _mm_storeu_pd(fj, _mm_sub_pd(_mm_loadu_pd(fj), xy[k]));
       fj[2] -= fzk[k];
     }
-  }
-  double fxi = hsum(fxa), fyi = hsum(fya), fzi = hsum(fza);
-  for (; jj < jnum; jj++) {
-    const int j = jlist[jj] & NEIGHMASK;
-    const AtomState &sj = st[j];
-    const double delx = si.x[0] - sj.x[0];
-    const double dely = si.x[1] - sj.x[1];
-    const double delz = si.x[2] - sj.x[2];
-    const double rsq = delx * delx + dely * dely + delz * delz;
-    if (rsq >= cutsq_one) continue;
-    const double q = sqrt(rsq) * inv_r;
-    const double a = 1.0 - q;
-    const double a2 = a * a;
-    const double dwr = dwr_norm * a2 * a2 * a * (1.0 + 5.0 * q);
-    const double fpress = -(si.pn2 + sj.pn2) * dwr;
-    const double mu = UNIFORM_MU ? mu_uniform : mu_i[type[j]];
-    const double fvisc = (si.inv_n2 + sj.inv_n2) * mu * dwr;
-    const double fx = fpress * delx + fvisc * (si.v[0] - sj.v[0]);
-    const double fy = fpress * dely + fvisc * (si.v[1] - sj.v[1]);
-    const double fz = fpress * delz + fvisc * (si.v[2] - sj.v[2]);
-    fxi += fx;
-    fyi += fy;
-    fzi += fz;
-    if (NEWTON || j < nlocal) {
-      f[j].x -= fx;
-      f[j].y -= fy;
-      f[j].z -= fz;
-    }
-  }
+  });
+  const double fxi = hsum(fxa), fyi = hsum(fya), fzi = hsum(fza);
   fi[0] += fxi;
   fi[1] += fyi;
   fi[2] += fzi;
@@ -256,4 +241,5 @@ template void PairSPHAdami::force_row_avx2<0, 1>(int, const int *, int, dbl3 *, 
 template void PairSPHAdami::force_row_avx2<1, 0>(int, const int *, int, dbl3 *, double *) const;
 template void PairSPHAdami::force_row_avx2<1, 1>(int, const int *, int, dbl3 *, double *) const;
 
+#pragma GCC pop_options
 #endif
