@@ -62,8 +62,8 @@ static constexpr double MY_PI = 3.14159265358979323846;
 // same body: M00 M01 M02 M11 M12 M22 (sum W (d.d I - d d^T)) and b (sum W d x (v_j - v_s))
 static constexpr int NSUM = 20;
 static constexpr int RIGID0 = 11;
-static const char *const KEYWORDS[] = {"rho0",  "c",     "mu",    "cutoff", "p0",
-                                       "gravity", "fluid", "solid", "rigid", "simd"};
+static const char *const KEYWORDS[] = {"rho0",    "c",     "mu",    "cutoff", "p0",
+                                       "gravity", "fluid", "solid", "rigid",  "simd"};
 static const char *const KEYWORD_LIST =
     "rho0, c, mu, cutoff, p0, gravity, fluid, solid, rigid, simd";
 
@@ -81,9 +81,8 @@ PairSPHAdami::PairSPHAdami(LAMMPS *lmp) :
     w_norm(0.0), dw_norm(0.0), inv_cut(0.0), kind(nullptr), mu_type(nullptr), mu_ij(nullptr),
     have_solid(0), rigid(0), nmax(0), ndens(nullptr), press(nullptr), nsolid(nullptr),
     output(nullptr), noutput(0), solid_row(nullptr), sums(nullptr), nsum(0), maxrows(0),
-    state(nullptr), nthreads(1),
-    ndens_thr(1), force_thr(3), sums_thr(1), uniform_mu(1), mu_uniform(0.0), simd_request(1), simd(0),
-    simd_extract(0.0), comm_stage(COMM_DENSITY)
+    state(nullptr), nthreads(1), ndens_thr(1), force_thr(3), sums_thr(1), uniform_mu(1),
+    mu_uniform(0.0), simd_request(1), simd(0), simd_extract(0.0), comm_stage(COMM_DENSITY)
 {
   gravity[0] = gravity[1] = gravity[2] = 0.0;
   single_enable = 0;
