@@ -257,90 +257,87 @@ void PairSPHAdami::balance(int nt, bool fluid_only, std::vector<int> &bounds)
 
 /* ----------------------------------------------------------------------
    pass 1 over the atoms ilist[iifrom..iito): n_i = sum_j W_ij over the half list (self term
-   added later) into nd; solid-fluid pairs with their W into sfp; with rigid yes, pairs of
-   atoms of one body into bodyp
+   added later) into nd; solid-fluid pairs with their W into sfp (lists of fluid atoms) and
+   solidp (lists of solid atoms); with rigid yes, pairs of atoms of one body into bodyp.
+   A row runs in AVX2 where it can (not for atoms of a rigid body, whose body pairs the
+   scalar row records).
 ------------------------------------------------------------------------- */
 
 template <int NEWTON>
 void PairSPHAdami::density_range(int iifrom, int iito, double *nd, PairBuffer &sfp,
                                  PairBuffer &solidp, PairBuffer &bodyp)
 {
-  const auto *_noalias const x = (const dbl3 *) atom->x[0];
-  const int *_noalias const type = atom->type;
-  const int *_noalias const kindt = kind;
+  const int *type = atom->type;
   const tagint *molecule = (rigid && atom->molecule_flag) ? atom->molecule : nullptr;
-  const int nlocal = atom->nlocal;
-  // members as local constants: the stores into nd could alias them otherwise
-  const double cutsq_one = cut * cut;
-  const double inv_r = inv_cut, wn = w_norm;
   const int *ilist = list->ilist;
   const int *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
 
   for (int ii = iifrom; ii < iito; ii++) {
     const int i = ilist[ii];
-    const double xtmp = x[i].x, ytmp = x[i].y, ztmp = x[i].z;
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
-    double ni = 0.0;
-
-    if (kindt[type[i]] == FLUID) {
-      sfp.reserve_more(jnum);
-      KernelPair *out = sfp.data.data() + sfp.n;
-      int nout = 0;
+    const bool solid_i = kind[type[i]] == SOLID;
+    PairBuffer &pairs = solid_i ? solidp : sfp;
+    pairs.reserve_more(jnum);
+    KernelPair *out = pairs.data.data() + pairs.n;
+    int nout = 0;
+    const tagint imol = (solid_i && molecule) ? molecule[i] : 0;
+    double ni;
 #if SUSP_HAVE_AVX2
-      if (simd) {
-        nd[i] += density_row_avx2<NEWTON, 0>(i, jlist, jnum, nd, out, nout);
-        sfp.n += nout;
-        continue;
-      }
+    if (simd && imol == 0)
+      ni = solid_i ? density_row_avx2<NEWTON, 1>(i, jlist, jnum, nd, out, nout)
+                   : density_row_avx2<NEWTON, 0>(i, jlist, jnum, nd, out, nout);
+    else
 #endif
-      for (int jj = 0; jj < jnum; jj++) {
-        const int j = jlist[jj] & NEIGHMASK;
-        const double delx = xtmp - x[j].x;
-        const double dely = ytmp - x[j].y;
-        const double delz = ztmp - x[j].z;
-        const double rsq = delx * delx + dely * dely + delz * delz;
-        if (rsq >= cutsq_one) continue;
-        const double w = kernel_w(rsq, inv_r, wn);
-        ni += w;
-        if (NEWTON || j < nlocal) nd[j] += w;
-        if (kindt[type[j]] == SOLID) out[nout++] = {j, i, w};
-      }
-      sfp.n += nout;
-    } else {
-      solidp.reserve_more(jnum);
-      KernelPair *out = solidp.data.data() + solidp.n;
-      int nout = 0;
-      const tagint imol = molecule ? molecule[i] : 0;
-#if SUSP_HAVE_AVX2
-      if (simd && imol == 0) {
-        nd[i] += density_row_avx2<NEWTON, 1>(i, jlist, jnum, nd, out, nout);
-        solidp.n += nout;
-        continue;
-      }
-#endif
-      for (int jj = 0; jj < jnum; jj++) {
-        const int j = jlist[jj] & NEIGHMASK;
-        const double delx = xtmp - x[j].x;
-        const double dely = ytmp - x[j].y;
-        const double delz = ztmp - x[j].z;
-        const double rsq = delx * delx + dely * dely + delz * delz;
-        if (rsq >= cutsq_one) continue;
-        const double w = kernel_w(rsq, inv_r, wn);
-        ni += w;
-        if (NEWTON || j < nlocal) nd[j] += w;
-        if (kindt[type[j]] == FLUID) {
-          out[nout++] = {i, j, w};
-        } else if (imol != 0 && molecule[j] == imol) {
-          bodyp.reserve_more(1);
-          bodyp.data[bodyp.n++] = {i, j, w};
-        }
-      }
-      solidp.n += nout;
-    }
+      ni = solid_i ? density_row<NEWTON, 1>(i, jlist, jnum, nd, out, nout, imol, bodyp)
+                   : density_row<NEWTON, 0>(i, jlist, jnum, nd, out, nout, imol, bodyp);
+    pairs.n += nout;
     nd[i] += ni;
   }
+}
+
+/* ----------------------------------------------------------------------
+   one row of pass 1, scalar (the AVX2 row's contract): returns sum_j W_ij over the list of
+   atom i, adds W_ij to nd[j], appends to out the pairs with a solid j (fluid i) or a fluid
+   j (SOLID_I), and to bodyp the pairs of two atoms of body imol (imol != 0)
+------------------------------------------------------------------------- */
+
+template <int NEWTON, int SOLID_I>
+double PairSPHAdami::density_row(int i, const int *jlist, int jnum, double *nd,
+                                 KernelPair *out, int &nout, tagint imol, PairBuffer &bodyp)
+{
+  const auto *_noalias const x = (const dbl3 *) atom->x[0];
+  const int *_noalias const type = atom->type;
+  const int *_noalias const kindt = kind;
+  const tagint *molecule = atom->molecule;
+  const int nlocal = atom->nlocal;
+  // members as local constants: the stores into nd could alias them otherwise
+  const double cutsq_one = cut * cut;
+  const double inv_r = inv_cut, wn = w_norm;
+  const double xtmp = x[i].x, ytmp = x[i].y, ztmp = x[i].z;
+  double ni = 0.0;
+  for (int jj = 0; jj < jnum; jj++) {
+    const int j = jlist[jj] & NEIGHMASK;
+    const double delx = xtmp - x[j].x;
+    const double dely = ytmp - x[j].y;
+    const double delz = ztmp - x[j].z;
+    const double rsq = delx * delx + dely * dely + delz * delz;
+    if (rsq >= cutsq_one) continue;
+    const double w = kernel_w(rsq, inv_r, wn);
+    ni += w;
+    if (NEWTON || j < nlocal) nd[j] += w;
+    const int jkind = kindt[type[j]];
+    if (!SOLID_I) {
+      if (jkind == SOLID) out[nout++] = {j, i, w};
+    } else if (jkind == FLUID) {
+      out[nout++] = {i, j, w};
+    } else if (imol != 0 && molecule[j] == imol) {
+      bodyp.reserve_more(1);
+      bodyp.data[bodyp.n++] = {i, j, w};
+    }
+  }
+  return ni;
 }
 
 /* ----------------------------------------------------------------------
@@ -569,8 +566,6 @@ void PairSPHAdami::force_range(int iifrom, int iito, double *fr, const PairBuffe
     const int i = ilist[ii];
     const int itype = type[i];
     if (kindt[itype] != FLUID) continue;
-    const AtomState si = st[i];
-    const double *mu_i = mu_ij[itype];
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
 #if SUSP_HAVE_AVX2
@@ -579,6 +574,8 @@ void PairSPHAdami::force_range(int iifrom, int iito, double *fr, const PairBuffe
       continue;
     }
 #endif
+    const AtomState si = st[i];
+    const double *mu_i = mu_ij[itype];
     double fxi = 0.0, fyi = 0.0, fzi = 0.0;
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;

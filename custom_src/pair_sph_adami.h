@@ -146,6 +146,9 @@ class PairSPHAdami : public Pair {
   template <int NEWTON>
   void density_range(int iifrom, int iito, double *nd, PairBuffer &sfp, PairBuffer &solidp,
                      PairBuffer &bodyp);
+  template <int NEWTON, int SOLID_I>
+  double density_row(int i, const int *jlist, int jnum, double *nd, KernelPair *out, int &nout,
+                     tagint imol, PairBuffer &bodyp);
   void equation_of_state(int first, int last);
   void adami_pass(int nt);
   void balance(int nt, bool fluid_only, std::vector<int> &bounds);
