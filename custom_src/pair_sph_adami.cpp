@@ -81,7 +81,8 @@ PairSPHAdami::PairSPHAdami(LAMMPS *lmp) :
     w_norm(0.0), dw_norm(0.0), inv_cut(0.0), kind(nullptr), mu_type(nullptr), mu_ij(nullptr),
     have_solid(0), rigid(0), nmax(0), ndens(nullptr), press(nullptr), nsolid(nullptr),
     output(nullptr), noutput(0), solid_row(nullptr), sums(nullptr), nsum(0), maxrows(0),
-    state(nullptr), nthreads(1), ndens_thr(1), force_thr(3), sums_thr(1), uniform_mu(1),
+    state(nullptr), nthreads(1), ndens_thr(1), force_thr(3), sums_thr(1), split_build(-1),
+    split_inum(0), split_nt(0), uniform_mu(1),
     mu_uniform(0.0), simd_request(1), simd(0), simd_extract(0.0), comm_stage(COMM_DENSITY)
 {
   gravity[0] = gravity[1] = gravity[2] = 0.0;
@@ -128,8 +129,13 @@ void PairSPHAdami::compute(int eflag, int vflag)
   const int tally = vflag_either;
   const int nt = SuspUtils::thread_count(nthreads, tally, inum);
   grow_thread_arrays(nt);
-  // threads share the list by work (list lengths), not by atom count
-  balance(nt, false, split_density);
+  // threads share the list by work (list lengths), not by atom count; the shares depend on
+  // the list only, so they are redone when it was built anew
+  const bool resplit = neighbor->ncalls != split_build || inum != split_inum || nt != split_nt;
+  split_build = neighbor->ncalls;
+  split_inum = inum;
+  split_nt = nt;
+  if (resplit) balance(nt, false, split_density);
 
   // ---- 1. density, solid-fluid and body pairs; positions into the state rows first (the
   // AVX2 loops read them there, with a solid mark in v[0] until the Adami pass sets v*)
@@ -186,7 +192,7 @@ void PairSPHAdami::compute(int eflag, int vflag)
 
   // ---- 4. forces: the force pass skips the lists of solid atoms, whose fluid pairs each
   // thread takes from its own density pass
-  balance(nt, true, split_force);
+  if (resplit) balance(nt, true, split_force);
 #if defined(_OPENMP)
 #pragma omp parallel num_threads(nt)
 #endif
@@ -235,7 +241,8 @@ void PairSPHAdami::balance(int nt, bool fluid_only, std::vector<int> &bounds)
   };
   // with fluid_only, thread t also has the solid pairs it found: its share of the lists
   // is smaller by their work, a scalar pair costing about 1.75 list entries of the
-  // vector loops (measured, benchmarks/LOG.md)
+  // vector loops (measured, benchmarks/LOG.md); the counts of the step the list was built
+  // serve until the next build
   const double pair_work = simd ? 1.75 : 1.0;
   std::vector<double> extra(nt, 0.0);
   if (fluid_only)
@@ -892,6 +899,7 @@ void PairSPHAdami::coeff(int narg, char **arg)
 
 void PairSPHAdami::init_style()
 {
+  split_build = -1;
   resolve_types();
   for (int t = 1; t <= atom->ntypes; t++)
     if (kind[t] < 0)

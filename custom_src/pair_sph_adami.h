@@ -129,6 +129,8 @@ class PairSPHAdami : public Pair {
   SuspUtils::ThreadArrays sums_thr;     // Adami sums, nsum per solid row
   std::vector<PairBuffer> sf_pairs, solid_pairs, body_pairs;    // one per thread
   std::vector<int> split_density, split_force;    // ilist range of each thread per pass
+  bigint split_build;    // neighbor->ncalls when the splits were made (-1: never)
+  int split_inum, split_nt;
   int uniform_mu;       // every fluid type has the same viscosity mu_uniform: the force pass
   double mu_uniform;    // needs no type per pair
   int simd_request;     // keyword simd: yes (default) or no

@@ -214,23 +214,30 @@ def test_surface_point_follows_the_body(two_bodies):
 
 
 @pytest.mark.mpi
-def test_body_trajectories_on_one_and_two_ranks(tmp_path):
+def test_body_trajectories_on_one_and_two_ranks_and_two_threads(tmp_path):
     """100 steps of two bodies in shear, one across the periodic boundary; the box is split
-    between the ranks along x, so both bodies have atoms on both ranks at some point."""
+    between the ranks along x, so both bodies have atoms on both ranks at some point. Also
+    with 2 OpenMP threads (1 rank), whose shares of the lists are made at each neighbour
+    list build (two in each 50-step chunk here) and kept in between."""
     # off the centre plane, so that both bodies translate with the flow and turn
     data = with_bodies({**SPHERE, "center": [0.0005, 0.004, 0.0035]},
                        {"shape": "spheroid", "a": 0.0015, "b": 0.001,
                         "center": [0.0045, 0.004, 0.0065], "theta": 1.0, "phi": 0.3})
     data["fluid"]["initial_velocity"] = "couette"
-    data["run"].update(dt=2e-4, end_time=0.02, output_interval=0.002)
+    data["run"].update(dt=2e-4, end_time=0.02, output_interval=0.01)
     frames = {}
-    for np_ in (1, 2):
-        result = run(scene_from_dict(data), tmp_path / f"np{np_}", np=np_, progress=False)
+    for name, np_, threads in (("np1", 1, 1), ("np2", 2, 1), ("t2", 1, 2)):
+        result = run(scene_from_dict(data), tmp_path / name, np=np_, threads=threads,
+                     progress=False)
         assert result.summary["n_steps"] == 100 and result.summary["n_ranks"] == np_
-        frames[np_] = pd.read_csv(tmp_path / f"np{np_}" / "bodies.csv")
-    a, b = frames[1], frames[2]
-    assert a.shape == b.shape
-    for cols in (["x", "y", "z"], ["vx", "vy", "vz"], ["wx", "wy", "wz"], ["qw", "qx", "qy", "qz"]):
-        scale = np.abs(a[cols].to_numpy()).max()
-        assert scale > 0.0
-        assert np.abs(a[cols].to_numpy() - b[cols].to_numpy()).max() <= 1e-8 * scale, cols
+        frames[name] = pd.read_csv(tmp_path / name / "bodies.csv")
+    a = frames["np1"]
+    for other in ("np2", "t2"):
+        b = frames[other]
+        assert a.shape == b.shape
+        for cols in (["x", "y", "z"], ["vx", "vy", "vz"], ["wx", "wy", "wz"],
+                     ["qw", "qx", "qy", "qz"]):
+            scale = np.abs(a[cols].to_numpy()).max()
+            assert scale > 0.0
+            assert np.abs(a[cols].to_numpy() - b[cols].to_numpy()).max() <= 1e-8 * scale, (
+                other, cols)
