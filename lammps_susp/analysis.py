@@ -181,6 +181,12 @@ def jeffery(out: str | Path, body: int = 1) -> dict:
     The period is measured from successive passages of the axis through the angle where it
     turns fastest (phi = 0 for a prolate, pi/2 for an oblate spheroid): each passage to the
     next is half a period.
+
+    ``rate_fit`` splits a period error in two: dphi/dt from the first passage on, fitted by
+    least squares to eq. 27's form gamma_dot/2 (kappa + kappa lambda cos 2 phi). Jeffery has
+    kappa = 1 (the body turns on average with the fluid's rotation) and lambda =
+    (r_e^2 - 1)/(r_e^2 + 1) (the strain's share); T = 4 pi/(gamma_dot kappa sqrt(1 -
+    lambda^2)). ``rate_aspect_ratio`` is the r_e whose lambda was fitted.
     """
     s, info, gamma, r_e, traj, t, phi = _orbit(out, body)
     reference = 0.0 if r_e >= 1.0 else 0.5 * np.pi
@@ -200,6 +206,7 @@ def jeffery(out: str | Path, body: int = 1) -> dict:
         "period_rel_error": None,
         "equivalent_aspect_ratio": None,
         "theta_mean": float(traj.theta.mean()),
+        "rate_fit": rate_fit(t, phi, gamma, times[0] if len(times) else t[0]),
     }
     if len(half):
         measured = float(2.0 * half.mean())
@@ -209,6 +216,24 @@ def jeffery(out: str | Path, body: int = 1) -> dict:
             r_eq = theory.equivalent_aspect_ratio(measured, gamma)
             result["equivalent_aspect_ratio"] = float(r_eq if r_e >= 1.0 else 1.0 / r_eq)
     return result
+
+
+def rate_fit(t, phi, shear: float, start: float) -> dict | None:
+    """dphi/dt = shear/2 (kappa + kappa lambda cos 2 phi) fitted to the samples at t >= start;
+    None with fewer than 8 samples or no quarter turn (too little of the orbit to fit)."""
+    t, phi = np.asarray(t, dtype=float), np.asarray(phi, dtype=float)
+    rate = rotation_rate(t, phi)
+    keep = t >= start
+    if keep.sum() < 8 or np.ptp(phi[keep]) < 0.5 * np.pi:
+        return None
+    design = np.column_stack([np.ones(keep.sum()), np.cos(2.0 * phi[keep])])
+    (mean, amplitude), *_ = np.linalg.lstsq(design, rate[keep], rcond=None)
+    kappa, lam = mean / (0.5 * shear), amplitude / mean
+    fit = {"mean_rate_ratio": float(kappa), "strain_coefficient": float(lam),
+           "rate_aspect_ratio": None}
+    if -1.0 < lam < 1.0:
+        fit["rate_aspect_ratio"] = theory.aspect_ratio_from_strain_coefficient(lam)
+    return fit
 
 
 def plot_jeffery(out: str | Path, body: int = 1) -> list[Path]:

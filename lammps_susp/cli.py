@@ -231,6 +231,12 @@ def _cmd_analyze(args) -> int:
               f"{result['period_measured']:.4g} s measured over {result['n_half_periods']} half "
               f"period(s), {result['period_analytic']:.4g} s analytic (eq. 28), error "
               f"{100 * result['period_rel_error']:+.2f} % -> {out / 'jeffery.json'}")
+    fit = result["rate_fit"]
+    if fit is not None:
+        shape = (f", as for r_e = {fit['rate_aspect_ratio']:.3g}"
+                 if fit["rate_aspect_ratio"] is not None else "")
+        print(f"  rate fit (eq. 27's form): mean rotation {fit['mean_rate_ratio']:.4f} x "
+              f"gamma_dot/2, strain share {fit['strain_coefficient']:.4f}{shape}")
     return 0
 
 

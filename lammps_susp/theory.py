@@ -71,6 +71,19 @@ def jeffery_rate(phi, aspect_ratio: float, shear_rate: float):
     return shear_rate / (r2 + 1.0) * (r2 * np.cos(phi) ** 2 + np.sin(phi) ** 2)
 
 
+def strain_coefficient(aspect_ratio: float) -> float:
+    """lambda = (r_e^2 - 1)/(r_e^2 + 1): eq. 27 reads dphi/dt = gamma_dot/2 (1 + lambda cos 2 phi)."""
+    r2 = aspect_ratio**2
+    return (r2 - 1.0) / (r2 + 1.0)
+
+
+def aspect_ratio_from_strain_coefficient(lam: float) -> float:
+    """r_e of the spheroid whose eq. 27 has the coefficient lambda (|lambda| < 1)."""
+    if not -1.0 < lam < 1.0:
+        raise ValueError(f"strain coefficient {lam} outside (-1, 1): no spheroid has it")
+    return float(np.sqrt((1.0 + lam) / (1.0 - lam)))
+
+
 def jeffery_angle(t, aspect_ratio: float, shear_rate: float):
     """phi(t) with phi(0) = 0, unwrapped: tan phi = r_e tan(gamma_dot t/(r_e + 1/r_e))."""
     t = np.asarray(t, dtype=float)

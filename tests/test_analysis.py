@@ -13,13 +13,15 @@ from lammps_susp import analysis, outputs, theory
 R_E, SHEAR = 2.0, 0.5
 
 
-def synthetic_run(folder, r_e=R_E, shear=SHEAR, t_end=60.0, phi0=-0.3):
-    """summary.json and bodies.csv of a spheroid turning exactly as eq. 27 says."""
+def synthetic_run(folder, r_e=R_E, shear=SHEAR, t_end=60.0, phi0=-0.3, orbit=None):
+    """summary.json and bodies.csv of a spheroid turning exactly as eq. 27 says; with orbit =
+    (r, gamma), as eq. 27 says for aspect ratio r at shear rate gamma instead."""
     folder.mkdir()
     t = np.arange(0.0, t_end, 0.05)
+    r_orbit, shear_orbit = orbit or (r_e, shear)
     # start phi0: shift time so that Jeffery's solution passes through it at t = 0
-    t0 = math.atan(math.tan(phi0) / r_e) * (r_e + 1 / r_e) / shear
-    phi = theory.jeffery_angle(t + t0, r_e, shear)
+    t0 = math.atan(math.tan(phi0) / r_orbit) * (r_orbit + 1 / r_orbit) / shear_orbit
+    phi = theory.jeffery_angle(t + t0, r_orbit, shear_orbit)
     axis = np.stack([np.sin(phi), np.zeros_like(phi), np.cos(phi)], axis=1)
     wrapped = np.arctan2(axis[:, 0], axis[:, 2])
     rows = pd.DataFrame({c: 0.0 for c in outputs.BODY_COLUMNS}, index=range(len(t)))
@@ -45,11 +47,27 @@ def test_period_of_an_exact_orbit(tmp_path):
     assert result["shear_rate"] == pytest.approx(SHEAR)
 
 
+def test_rate_fit_separates_the_mean_rotation_from_the_shape(tmp_path):
+    exact = analysis.jeffery(synthetic_run(tmp_path / "exact"))["rate_fit"]
+    assert exact["mean_rate_ratio"] == pytest.approx(1.0, rel=1e-3)
+    assert exact["strain_coefficient"] == pytest.approx(theory.strain_coefficient(R_E), rel=1e-3)
+    assert exact["rate_aspect_ratio"] == pytest.approx(R_E, rel=1e-3)
+    # a body turning 10 % slower on average and as if it were a spheroid of r_e = 2.5
+    off = analysis.jeffery(synthetic_run(tmp_path / "off", orbit=(2.5, 0.9 * SHEAR)))
+    assert off["rate_fit"]["mean_rate_ratio"] == pytest.approx(0.9, rel=1e-3)
+    assert off["rate_fit"]["rate_aspect_ratio"] == pytest.approx(2.5, rel=1e-3)
+    # and the two factors give the measured period: T = 4 pi/(gamma kappa sqrt(1 - lambda^2))
+    kappa, lam = off["rate_fit"]["mean_rate_ratio"], off["rate_fit"]["strain_coefficient"]
+    assert off["period_measured"] == pytest.approx(
+        4 * math.pi / (SHEAR * kappa * math.sqrt(1 - lam**2)), rel=2e-3)
+
+
 def test_oblate_passages_use_the_fast_angle(tmp_path):
     out = synthetic_run(tmp_path / "run", r_e=0.5, phi0=1.2)
     result = analysis.jeffery(out)
     assert result["period_measured"] == pytest.approx(theory.jeffery_period(0.5, SHEAR), rel=1e-3)
     assert result["equivalent_aspect_ratio"] == pytest.approx(0.5, rel=1e-2)
+    assert result["rate_fit"]["rate_aspect_ratio"] == pytest.approx(0.5, rel=1e-3)
 
 
 def test_rate_against_eq_27(tmp_path):
@@ -66,8 +84,9 @@ def test_analyze_command_writes_json_and_plots(tmp_path):
     assert proc.returncode == 0, proc.stderr
     data = json.loads((out / "jeffery.json").read_text())
     for key in ("aspect_ratio", "shear_rate", "period_measured", "period_analytic",
-                "period_rel_error", "n_half_periods"):
+                "period_rel_error", "n_half_periods", "rate_fit"):
         assert key in data
+    assert "mean rotation 1.000" in proc.stdout and "as for r_e = 2" in proc.stdout
     assert (out / "jeffery_angle_body1.png").stat().st_size > 0
     assert (out / "jeffery_rate_body1.png").stat().st_size > 0
 
