@@ -10,8 +10,14 @@ Defaults, each with its reason (model.md; Morris et al. 1997; the authors' HOOMD
   the body force; a body given a start velocity v compresses the fluid by v/c like a
   piston, so then also ``c >= v/delta``;
 * background pressure ``p0 = 0.05 rho0 c^2``: five times the pressure fluctuation
-  ``delta rho0 c^2``, so pressure stays positive; between 0 and ``0.25 rho0 c^2`` it changes
-  nothing measurable (model.md);
+  ``delta rho0 c^2``, so pressure stays positive, and at least the hydrostatic head
+  ``rho0 |g_z| H``. In single-phase flow p0 up to ``0.25 rho0 c^2`` changes nothing
+  measurable (model.md); around bodies it costs accuracy (the test spheroid's Jeffery half
+  period at resolution 30: +6.4 % at p0 = 0, +7.1 % at ``0.01 rho0 c^2``, the authors' default,
+  +9.7 % at ``0.05``, +13.1 % at ``0.2``), but at ``0.01`` examples/jeffery-c-quick.toml stops
+  at t = 42 s with the fluid's density 10 % off (density monitor), which it does not at
+  ``0.05``: the default keeps the margin, scenes that need the accuracy set it (README,
+  "Accuracy of discretised bodies"; benchmarks/jeffery_accuracy.py);
 * time step ``dt = 0.8 min(0.25 h/c, h^2 rho0/(8 mu), sqrt(h/(16 |g|)))`` (eq. 26, h = R/2)
   with a safety factor 0.8: the full viscous limit is unstable when the viscous term sees an
   extrapolated velocity (model.md), 0.8 of it is stable and converged; with contact between
@@ -44,7 +50,7 @@ SKIN_COST_RATIO = 4.25
 SKIN_MIN, SKIN_MAX = 0.1, 1.0
 CONTACT_RANGE = 0.5  #: default 1/tau in lattice spacings
 CONTACT_CUTOFF = 5.0  #: the contact force is cut off at s = CONTACT_CUTOFF / tau
-BACKGROUND_PRESSURE_FACTOR = 0.05  #: p0 = factor * rho0 c^2
+BACKGROUND_PRESSURE_FACTOR = 0.05  #: p0 = factor * rho0 c^2 (or the head)
 DT_SAFETY = 0.8  #: dt = DT_SAFETY * eq. 26 limit
 DEFAULT_OUTPUTS = 20  #: outputs per run when output_interval is not given
 DEFAULT_RESTARTS = 20  #: restart files per run when restart_interval is not given
@@ -164,8 +170,10 @@ def contact_time_step(contact: "ContactParameters", body_masses) -> float:
 def choose_numerics(scene: Scene, geometry: Geometry) -> Numerics:
     fluid, run = scene.fluid, scene.run
     c, c_reason = sound_speed(scene)
-    p0 = (fluid.background_pressure if fluid.background_pressure is not None
-          else BACKGROUND_PRESSURE_FACTOR * fluid.density * c * c)
+    p0 = fluid.background_pressure
+    if p0 is None:
+        head = fluid.density * abs(scene.body_force[2]) * scene.domain.height
+        p0 = max(BACKGROUND_PRESSURE_FACTOR * fluid.density * c * c, head)
     n0 = geometry.lattice_number_density
     body_mass = tuple((b.body.density or fluid.density) / n0 for b in geometry.bodies)
     contact = contact_parameters(scene, geometry) if len(geometry.bodies) >= 2 else None

@@ -30,7 +30,14 @@ def test_speed_of_sound_from_the_body_force():
 
 def test_background_pressure_default_and_given():
     num = prepare(scene_from_dict(BASE)).numerics
-    assert num.background_pressure == pytest.approx(BACKGROUND_PRESSURE_FACTOR * 1000 * 0.01)
+    # 0.05 rho0 c^2 with c = 0.1 m/s
+    assert BACKGROUND_PRESSURE_FACTOR == 0.05
+    assert num.background_pressure == pytest.approx(0.05 * 1000 * 0.1**2, rel=1e-12)
+    # with gravity along z and a given slow c, at least the hydrostatic head rho0 |g_z| H
+    data = modified("fluid.sound_speed", 0.1)
+    data["body_force"] = {"acceleration": [0.0, 0.0, -1.0]}
+    num = prepare(scene_from_dict(data)).numerics
+    assert num.background_pressure == pytest.approx(1000 * 1.0 * 0.01, rel=1e-12)
     num = prepare(scene_from_dict(modified("fluid.background_pressure", 2.0))).numerics
     assert num.background_pressure == 2.0
 

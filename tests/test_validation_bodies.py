@@ -98,28 +98,38 @@ def test_heavy_body_settles_and_neutral_body_stays(tmp_path):
     assert abs(neutral_dz) < 0.02 * abs(heavy_dz), (neutral_dz, heavy_dz)
 
 
-@pytest.fixture(scope="module")
-def spheroid(tmp_path_factory):
+def spheroid_scene(lx_dx, ly_dx, end_time):
     """Prolate spheroid r_e = 1.5 (a = 4.5 dx, b = 3 dx, 180 particles) on the centre plane
-    of a channel 30 dx high, 24 x 16 dx across (2a/H = 0.3), Re_p = gamma a^2/nu = 0.38,
-    axis in the flow-gradient plane starting at phi = -0.4 rad; 4.4 s, one half period
-    after the first passage of phi = 0 (at 0.3 s)."""
+    of a channel 30 dx high, lx_dx x ly_dx lattice spacings across (2a/H = 0.3), Re_p =
+    gamma a^2/nu = 0.38, axis in the flow-gradient plane starting at phi = -0.4 rad; the axis
+    first passes phi = 0 at 0.3 s, then every half period (3.4 s by eq. 28). Background
+    pressure 0.01 rho0 c^2 (c = 0.15 m/s from the wall speed), the authors' choice: the
+    default 0.05 rho0 c^2 lengthens the half period by 2.6 points more (README, Accuracy of
+    discretised bodies)."""
     h = 30 * DX
     data = copy.deepcopy(BASE)
-    data["domain"].update(lx=24 * DX, ly=16 * DX, height=h, resolution=30)
-    data["fluid"].update(viscosity=0.0267, initial_velocity="couette")
+    data["domain"].update(lx=lx_dx * DX, ly=ly_dx * DX, height=h, resolution=30)
+    data["fluid"].update(viscosity=0.0267, initial_velocity="couette",
+                         background_pressure=0.01 * 1000.0 * 0.15**2)
     data["walls"] = {"speed": SHEAR * h / 2}
-    data["run"] = {"end_time": 4.4, "output_interval": 0.02}
+    data["run"] = {"end_time": end_time, "output_interval": 0.02}
     data["bodies"] = [{"shape": "spheroid", "a": 4.5 * DX, "b": 3 * DX,
-                       "center": [12 * DX, 8 * DX, h / 2], "theta": math.pi / 2, "phi": -0.4}]
+                       "center": [lx_dx / 2 * DX, ly_dx / 2 * DX, h / 2],
+                       "theta": math.pi / 2, "phi": -0.4}]
+    return scene_from_dict(data)
+
+
+@pytest.fixture(scope="module")
+def spheroid(tmp_path_factory):
+    """The spheroid in a box 24 x 16 dx across, 4.4 s: one half period."""
     out = tmp_path_factory.mktemp("spheroid") / "out"
-    run(scene_from_dict(data), out, np=2, progress=False)
+    run(spheroid_scene(24, 16, 4.4), out, np=2, progress=False)
     return analysis.jeffery(out), analysis.body_trajectory(out)
 
 
 def test_spheroid_turns_in_its_jeffery_orbit(spheroid):
     """Regression guard for the orbit: the axis stays in the flow-gradient plane, turns the
-    right way, and the half period is within 10 % of eq. 28 (seen: +9.7 %, see next test)."""
+    right way, and the half period is within 10 % of eq. 28 (seen: +7.1 %, see next test)."""
     result, traj = spheroid
     assert result["n_half_periods"] == 1
     assert np.allclose(traj.theta, math.pi / 2, atol=1e-6)
@@ -130,12 +140,31 @@ def test_spheroid_turns_in_its_jeffery_orbit(spheroid):
 
 @pytest.mark.xfail(strict=True, raises=AssertionError,
                    reason="known: the discretised spheroid (3 particles across its half "
-                          "minor axis) turns in a period 9.7 % longer than eq. 28 (13.4 % at 2, "
-                          "7.1 % at 4 particles); it behaves like r_e = 1.83 (see the README, "
-                          "Bodies: accuracy of discretised bodies)")
+                          "minor axis) turns in a half period 7.1 % longer than eq. 28 (11.8 % "
+                          "at 2, 7.3 % at 4 particles): its rate fits eq. 27 of r_e = 1.62 and "
+                          "turns 3 % slow on average (see the README, Bodies: accuracy of "
+                          "discretised bodies)")
 def test_spheroid_half_period_within_5_percent_of_eq_28(spheroid):
     result, _ = spheroid
     assert abs(result["period_rel_error"]) <= 0.05, result["period_rel_error"]
+
+
+@pytest.mark.slow
+def test_spheroid_in_a_wider_box_turns_within_5_percent_of_eq_28(tmp_path):
+    """The same spheroid in a box twice as wide (48 x 32 dx, 46 000 particles), 8 s: two half
+    periods; the second, after the start transient, within 5 % of eq. 28 (seen: +4.2 %; the
+    first +5.8 %), and the mean rotation (rate fit) within 3 % of gamma_dot/2 (seen 0.982).
+    About 14 minutes on 2 cores: the box needed to leave the periodic images' slowing out of
+    the comparison does not fit in CI (README, Accuracy of discretised bodies)."""
+    out = tmp_path / "out"
+    run(spheroid_scene(48, 32, 8.0), out, np=2, progress=False)
+    result = analysis.jeffery(out)
+    times = result["passage_times"]
+    assert len(times) >= 3, times
+    second = times[2] - times[1]
+    half = theory.jeffery_period(1.5, SHEAR) / 2
+    assert abs(second / half - 1.0) <= 0.05, (second, half)
+    assert abs(result["rate_fit"]["mean_rate_ratio"] - 1.0) <= 0.03, result["rate_fit"]
 
 
 # Dilute suspension: Einstein's 1 + 2.5 phi (issue 4, item 9)

@@ -1,0 +1,105 @@
+"""Accuracy of a discretised spheroid's Jeffery orbit against eq. 28, and what it costs.
+
+The prolate spheroid of the validation test (tests/test_validation_bodies.py): r_e = 1.5,
+a = 2.25 mm, b = 1.5 mm, on the centre plane of a channel H = 15 mm high, box 12 x 8 mm
+across (periodic), shear rate 2 1/s, nu = 2.67e-5 m^2/s (Re_p = gamma a^2/nu = 0.38), axis in
+the flow-gradient plane from phi = -0.4 rad. Prints the half periods after the first passage
+of phi = 0 against eq. 28, the rate fit of lammps_susp.analysis.jeffery (kappa: mean rotation
+over gamma_dot/2; lambda: the strain's share, and the r_e it belongs to) and the wall time.
+
+    python benchmarks/jeffery_accuracy.py                       # resolution 30, ~2 min here
+    python benchmarks/jeffery_accuracy.py --resolution 40 --end-time 8
+    python benchmarks/jeffery_accuracy.py --p0-factor 0 --box-scale 2
+
+Resolution = lattice spacings across H (30: a = 4.5 dx, b = 3 dx).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+import couette_speed as cs  # noqa: E402  (machine())
+
+from lammps_susp import analysis, run, scene_from_dict, theory  # noqa: E402
+
+HEIGHT, A, B, LX, LY = 0.015, 2.25e-3, 1.5e-3, 0.012, 0.008
+SHEAR, NU, RHO = 2.0, 2.67e-5, 1000.0
+
+
+def spheroid_scene(resolution: int, box_scale: float, height_scale: float,
+                   p0_factor: float | None, end_time: float) -> dict:
+    """The scene; p0 = p0_factor rho0 c^2 with c = 10 x the wall speed (lammps-susp's rule
+    for this scene), or lammps-susp's default p0 when p0_factor is None."""
+    h = HEIGHT * height_scale
+    dx = HEIGHT / resolution
+    # whole lattice spacings across the box, the centre on a lattice-cell corner
+    lx = 2 * round(LX * box_scale / dx / 2) * dx
+    ly = 2 * round(LY * box_scale / dx / 2) * dx
+    fluid = {"density": RHO, "viscosity": RHO * NU, "initial_velocity": "couette"}
+    if p0_factor is not None:
+        c = SHEAR * h / 2 / 0.1
+        fluid["background_pressure"] = p0_factor * RHO * c * c
+    return {
+        "scene": {"name": f"jeffery-accuracy-{resolution}"},
+        "domain": {"lx": lx, "ly": ly, "height": h, "resolution": round(h / dx)},
+        "fluid": fluid,
+        "walls": {"speed": SHEAR * h / 2},
+        "run": {"end_time": end_time, "output_interval": 0.02},
+        "bodies": [{"shape": "spheroid", "a": A, "b": B, "center": [lx / 2, ly / 2, h / 2],
+                    "theta": math.pi / 2, "phi": -0.4}],
+    }
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--resolution", type=int, default=30, help="lattice spacings across H")
+    parser.add_argument("--box-scale", type=float, default=1.0, help="box across x, y times this")
+    parser.add_argument("--height-scale", type=float, default=1.0,
+                        help="channel height times this (same shear rate)")
+    parser.add_argument("--p0-factor", type=float, default=0.01,
+                        help="p0 = factor rho0 c^2 (default 0.01, as in the test; "
+                             "lammps-susp's own default is 0.05)")
+    parser.add_argument("--end-time", type=float, default=4.4, help="s (4.4: one half period)")
+    parser.add_argument("--np", type=int, default=2, help="MPI ranks")
+    parser.add_argument("--out", type=Path, default=None, help="keep the run in this folder")
+    args = parser.parse_args(argv)
+
+    print(f"machine: {cs.machine()}")
+    data = spheroid_scene(args.resolution, args.box_scale, args.height_scale,
+                          args.p0_factor, args.end_time)
+    with tempfile.TemporaryDirectory() as tmp:
+        out = args.out or Path(tmp) / "out"
+        start = time.perf_counter()
+        result = run(scene_from_dict(data), out, np=args.np, progress=False)
+        wall = time.perf_counter() - start
+        j = analysis.jeffery(out)
+    s = result.summary
+    half = theory.jeffery_period(A / B, SHEAR) / 2
+    print(f"resolution {args.resolution}: a = {A / s['spacing']:.2f} dx, b = {B / s['spacing']:.2f} dx, "
+          f"{s['bodies'][0]['n_particles']} body particles, {s['n_particles']['total']} in all, "
+          f"box {data['domain']['lx'] * 1e3:.2f} x {data['domain']['ly'] * 1e3:.2f} x "
+          f"{data['domain']['height'] * 1e3:.2f} mm, p0 = {s['background_pressure']:.4g} Pa, "
+          f"c = {s['sound_speed']:.4g} m/s, {s['n_steps']} steps")
+    times = j["passage_times"]
+    for k in range(len(times) - 1):
+        print(f"half period {k + 1}: {times[k + 1] - times[k]:.4f} s, eq. 28 {half:.4f} s, "
+              f"{100 * ((times[k + 1] - times[k]) / half - 1):+.2f} %")
+    fit = j["rate_fit"]
+    if fit:
+        print(f"rate fit: kappa {fit['mean_rate_ratio']:.4f} (Jeffery 1), lambda "
+              f"{fit['strain_coefficient']:.4f} (eq. 27: {theory.strain_coefficient(A / B):.4f}), "
+              f"r_e of that lambda {fit['rate_aspect_ratio']:.3f}")
+    print(f"wall time {wall:.0f} s on {args.np} rank(s)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
