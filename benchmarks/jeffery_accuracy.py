@@ -29,6 +29,7 @@ sys.path.insert(0, str(HERE))
 import couette_speed as cs  # noqa: E402  (machine())
 
 from lammps_susp import analysis, run, scene_from_dict, theory  # noqa: E402
+from lammps_susp.numerics import sound_speed  # noqa: E402
 
 HEIGHT, A, B, LX, LY = 0.015, 2.25e-3, 1.5e-3, 0.012, 0.008
 SHEAR, NU, RHO = 2.0, 2.67e-5, 1000.0
@@ -36,18 +37,15 @@ SHEAR, NU, RHO = 2.0, 2.67e-5, 1000.0
 
 def spheroid_scene(resolution: int, box_scale: float, height_scale: float,
                    p0_factor: float | None, end_time: float) -> dict:
-    """The scene; p0 = p0_factor rho0 c^2 with c = 10 x the wall speed (lammps-susp's rule
-    for this scene), or lammps-susp's default p0 when p0_factor is None."""
+    """The scene; p0 = p0_factor rho0 c^2 with c the sound speed lammps-susp derives for it,
+    or lammps-susp's default p0 when p0_factor is None."""
     h = HEIGHT * height_scale
     dx = HEIGHT / resolution
     # whole lattice spacings across the box, the centre on a lattice-cell corner
     lx = 2 * round(LX * box_scale / dx / 2) * dx
     ly = 2 * round(LY * box_scale / dx / 2) * dx
     fluid = {"density": RHO, "viscosity": RHO * NU, "initial_velocity": "couette"}
-    if p0_factor is not None:
-        c = SHEAR * h / 2 / 0.1
-        fluid["background_pressure"] = p0_factor * RHO * c * c
-    return {
+    data = {
         "scene": {"name": f"jeffery-accuracy-{resolution}"},
         "domain": {"lx": lx, "ly": ly, "height": h, "resolution": round(h / dx)},
         "fluid": fluid,
@@ -56,6 +54,10 @@ def spheroid_scene(resolution: int, box_scale: float, height_scale: float,
         "bodies": [{"shape": "spheroid", "a": A, "b": B, "center": [lx / 2, ly / 2, h / 2],
                     "theta": math.pi / 2, "phi": -0.4}],
     }
+    if p0_factor is not None:
+        c, _ = sound_speed(scene_from_dict(data))
+        fluid["background_pressure"] = p0_factor * RHO * c * c
+    return data
 
 
 def main(argv=None) -> int:
