@@ -45,7 +45,7 @@ namespace {
 
 // columns of four 4-double rows r0..r3: c0 = (r0[0], r1[0], r2[0], r3[0]), ...
 inline void transpose4(__m256d r0, __m256d r1, __m256d r2, __m256d r3, __m256d &c0,
-                                 __m256d &c1, __m256d &c2, __m256d &c3)
+                       __m256d &c1, __m256d &c2, __m256d &c3)
 {
   const __m256d t0 = _mm256_unpacklo_pd(r0, r1);    // r0[0] r1[0] r0[2] r1[2]
   const __m256d t1 = _mm256_unpackhi_pd(r0, r1);    // r0[1] r1[1] r0[3] r1[3]
@@ -73,8 +73,8 @@ struct Four {
   int mask;
 };
 
-inline void load_four(const void *state_rows, const int *jlist, int count,
-                                __m256d xi, __m256d yi, __m256d zi, __m256d cutsq, Four &q)
+inline void load_four(const void *state_rows, const int *jlist, int count, __m256d xi,
+                      __m256d yi, __m256d zi, __m256d cutsq, Four &q)
 {
   const auto *rows = (const double *) state_rows;    // 8 doubles per AtomState
   for (int k = 0; k < 4; k++) q.j[k] = jlist[k < count ? k : 0] & NEIGHMASK;
@@ -95,9 +95,8 @@ inline void load_four(const void *state_rows, const int *jlist, int count,
 
 // body(four) for each group of four neighbours of which at least one is inside the support
 template <class Body>
-inline void for_each_four(const void *state_rows, const int *jlist, int jnum,
-                                    __m256d xi, __m256d yi, __m256d zi, __m256d cutsq,
-                                    Body body)
+inline void for_each_four(const void *state_rows, const int *jlist, int jnum, __m256d xi,
+                          __m256d yi, __m256d zi, __m256d cutsq, Body body)
 {
   for (int jj = 0; jj < jnum; jj += 4) {
     Four four;
@@ -117,7 +116,7 @@ inline void for_each_four(const void *state_rows, const int *jlist, int jnum,
 
 template <int NEWTON, int SOLID_I>
 double PairSPHAdami::density_row_avx2(int i, const int *jlist, int jnum, double *nd,
-                                                KernelPair *out, int &nout) const
+                                      KernelPair *out, int &nout) const
 {
   const AtomState *_noalias const st = state;
   const int nlocal = atom->nlocal;
@@ -164,7 +163,7 @@ double PairSPHAdami::density_row_avx2(int i, const int *jlist, int jnum, double 
 
 template <int NEWTON, int UNIFORM_MU>
 void PairSPHAdami::force_row_avx2(int i, const int *jlist, int jnum, dbl3 *f,
-                                            double *fi) const
+                                  double *fi) const
 {
   const AtomState *_noalias const st = state;
   const AtomState &si = st[i];
