@@ -10,6 +10,7 @@ over gamma_dot/2; lambda: the strain's share, and the r_e it belongs to) and the
     python benchmarks/jeffery_accuracy.py                       # resolution 30, ~2 min here
     python benchmarks/jeffery_accuracy.py --resolution 40 --end-time 8
     python benchmarks/jeffery_accuracy.py --p0-factor 0 --box-scale 2
+    python benchmarks/jeffery_accuracy.py --viscosity-scale 2.3 --ly-scale 2 --end-time 8
 
 Resolution = lattice spacings across H (30: a = 4.5 dx, b = 3 dx).
 """
@@ -22,6 +23,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+import numpy as np
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
@@ -36,15 +39,20 @@ SHEAR, NU, RHO = 2.0, 2.67e-5, 1000.0
 
 
 def spheroid_scene(resolution: int, box_scale: float, height_scale: float,
-                   p0_factor: float | None, end_time: float) -> dict:
-    """The scene; p0 = p0_factor rho0 c^2 with c the sound speed lammps-susp derives for it,
-    or lammps-susp's default p0 when p0_factor is None."""
+                   p0_factor: float | None, end_time: float, *, lx_scale: float | None = None,
+                   ly_scale: float | None = None, viscosity_scale: float = 1.0,
+                   sound_speed_scale: float = 1.0) -> dict:
+    """The scene; p0 = p0_factor rho0 c^2 with c the sound speed lammps-susp derives for it
+    (times sound_speed_scale), or lammps-susp's default p0 when p0_factor is None.
+    lx_scale, ly_scale: the box along x (flow), y (vorticity) times this, instead of
+    box_scale; viscosity_scale: nu times this (Re_p divided by it)."""
     h = HEIGHT * height_scale
     dx = HEIGHT / resolution
     # whole lattice spacings across the box, the centre on a lattice-cell corner
-    lx = 2 * round(LX * box_scale / dx / 2) * dx
-    ly = 2 * round(LY * box_scale / dx / 2) * dx
-    fluid = {"density": RHO, "viscosity": RHO * NU, "initial_velocity": "couette"}
+    lx = 2 * round(LX * (lx_scale or box_scale) / dx / 2) * dx
+    ly = 2 * round(LY * (ly_scale or box_scale) / dx / 2) * dx
+    fluid = {"density": RHO, "viscosity": RHO * NU * viscosity_scale,
+             "initial_velocity": "couette"}
     data = {
         "scene": {"name": f"jeffery-accuracy-{resolution}"},
         "domain": {"lx": lx, "ly": ly, "height": h, "resolution": round(h / dx)},
@@ -54,16 +62,44 @@ def spheroid_scene(resolution: int, box_scale: float, height_scale: float,
         "bodies": [{"shape": "spheroid", "a": A, "b": B, "center": [lx / 2, ly / 2, h / 2],
                     "theta": math.pi / 2, "phi": -0.4}],
     }
+    c = sound_speed(scene_from_dict(data))[0] * sound_speed_scale
+    if sound_speed_scale != 1.0:
+        fluid["sound_speed"] = c
     if p0_factor is not None:
-        c, _ = sound_speed(scene_from_dict(data))
         fluid["background_pressure"] = p0_factor * RHO * c * c
     return data
+
+
+def plane_shear(out: Path, height: float, shear: float, start: float) -> tuple[float, float]:
+    """The fluid's mean x-velocity over planes (profile.csv), averaged from t = start on, as
+    two shear rates over the walls' gamma_dot: the layer of bodies (the body and its periodic
+    images; slopes within 2b/3 of the centre plane) and the fluid above and below it (from
+    a + b/3 off the centre plane to b from the walls)."""
+    p = analysis.profile(out)
+    mean = p[p.time >= start].groupby("z").vx.mean()
+    z, u = mean.index.to_numpy(), mean.to_numpy()
+    off = np.abs(z - height / 2)
+    layer = off <= 2 * B / 3
+    outer = (off >= A + B / 3) & (off <= height / 2 - B)
+    slope_layer = np.polyfit(z[layer], u[layer], 1)[0]
+    # one slope per side: the mean velocity jumps across the layer
+    sides = [outer & (z > height / 2), outer & (z < height / 2)]
+    slope_outer = np.mean([np.polyfit(z[k], u[k], 1)[0] for k in sides])
+    return slope_layer / shear, slope_outer / shear
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--resolution", type=int, default=30, help="lattice spacings across H")
     parser.add_argument("--box-scale", type=float, default=1.0, help="box across x, y times this")
+    parser.add_argument("--lx-scale", type=float, default=None,
+                        help="box along x (flow) times this (default: --box-scale)")
+    parser.add_argument("--ly-scale", type=float, default=None,
+                        help="box along y (vorticity) times this (default: --box-scale)")
+    parser.add_argument("--viscosity-scale", type=float, default=1.0,
+                        help="viscosity times this (Re_p = 0.38 divided by it)")
+    parser.add_argument("--sound-speed-scale", type=float, default=1.0,
+                        help="sound speed times the one lammps-susp derives (p0 follows c)")
     parser.add_argument("--height-scale", type=float, default=1.0,
                         help="channel height times this (same shear rate)")
     parser.add_argument("--p0-factor", type=float, default=0.01,
@@ -76,20 +112,25 @@ def main(argv=None) -> int:
 
     print(f"machine: {cs.machine()}")
     data = spheroid_scene(args.resolution, args.box_scale, args.height_scale,
-                          args.p0_factor, args.end_time)
+                          args.p0_factor, args.end_time, lx_scale=args.lx_scale,
+                          ly_scale=args.ly_scale, viscosity_scale=args.viscosity_scale,
+                          sound_speed_scale=args.sound_speed_scale)
     with tempfile.TemporaryDirectory() as tmp:
         out = args.out or Path(tmp) / "out"
         start = time.perf_counter()
         result = run(scene_from_dict(data), out, np=args.np, progress=False)
         wall = time.perf_counter() - start
         j = analysis.jeffery(out)
+        start = j["passage_times"][0] if j["passage_times"] else 0.0
+        layer, outer = plane_shear(out, data["domain"]["height"], SHEAR, start)
     s = result.summary
     half = theory.jeffery_period(A / B, SHEAR) / 2
     print(f"resolution {args.resolution}: a = {A / s['spacing']:.2f} dx, b = {B / s['spacing']:.2f} dx, "
           f"{s['bodies'][0]['n_particles']} body particles, {s['n_particles']['total']} in all, "
           f"box {data['domain']['lx'] * 1e3:.2f} x {data['domain']['ly'] * 1e3:.2f} x "
           f"{data['domain']['height'] * 1e3:.2f} mm, p0 = {s['background_pressure']:.4g} Pa, "
-          f"c = {s['sound_speed']:.4g} m/s, {s['n_steps']} steps")
+          f"c = {s['sound_speed']:.4g} m/s, Re_p = {SHEAR * A * A / (NU * args.viscosity_scale):.3g}, "
+          f"{s['n_steps']} steps")
     times = j["passage_times"]
     for k in range(len(times) - 1):
         print(f"half period {k + 1}: {times[k + 1] - times[k]:.4f} s, eq. 28 {half:.4f} s, "
@@ -99,6 +140,8 @@ def main(argv=None) -> int:
         print(f"rate fit: kappa {fit['mean_rate_ratio']:.4f} (Jeffery 1), lambda "
               f"{fit['strain_coefficient']:.4f} (eq. 27: {theory.strain_coefficient(A / B):.4f}), "
               f"r_e of that lambda {fit['rate_aspect_ratio']:.3f}")
+    print(f"shear rate of the mean flow over planes, over gamma_dot: {layer:.3f} in the layer "
+          f"of bodies, {outer:.3f} above and below it (from the first passage on)")
     print(f"wall time {wall:.0f} s on {args.np} rank(s)")
     return 0
 
