@@ -1,6 +1,6 @@
 """Benchmark suite of lammps-susp: every figure issue 5 asks for, in one invocation.
 
-    python benchmarks/suite.py              # about 6 minutes on a 2-core machine
+    python benchmarks/suite.py              # about 7 minutes on a 2-core machine
     python benchmarks/suite.py --quick      # smaller sizes and fewer steps, a smoke test
 
 1. Speed against LAMMPS's built-in sph/taitwater/morris on the same Couette scene and cores
@@ -9,6 +9,8 @@
    2 OpenMP threads (-sf omp -pk omp N; the built-in has no /omp variant, so only its
    neighbour build is threaded). Ours runs with the skin lammps-susp chooses and, for
    reference, with the built-in's 0.3 lattice spacings.
+1b. 2 OpenMP threads against 1 from pairs of runs made one right after the other (a shared
+   machine's load moves the two-thread runs by several per cent): median and range.
 2. Cost per atom-step of sph/adami (1 rank) at about 10k, 30k, 100k and 300k atoms, with the
    peak memory (resident set of the process, and LAMMPS's own count) per particle.
 3. The paper's four-sphere suspension (Table 2, examples/suspension-4-spheres.toml) at a
@@ -22,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import copy
+import statistics
 import sys
 import tempfile
 from pathlib import Path
@@ -70,13 +73,48 @@ def part_speed(work: Path, size: int, steps: int, repeat: int) -> None:
     print(f"{'1 rank':<16} {'ratio at equal list entries':<34} {'':>7} {'':>10} "
           f"{same_skin['rate'] / refs['1 rank']['rate']:>15.2f}")
 
-    def pair_seconds(r):
-        return r["seconds"] * r["shares"].get("Pair", 0.0) / 100.0
-
     one, two = runs["1 rank 1 thread"], runs["1 rank 2 threads"]
     print(f"\n2 threads / 1 thread (sph/adami/omp): "
           f"{rates['1 rank 2 threads'] / rates['1 rank 1 thread']:.2f} for the run, "
           f"{pair_seconds(one) / pair_seconds(two):.2f} for the pair style (LAMMPS's Pair time)\n")
+
+
+def section_seconds(r: dict, name: str) -> float:
+    """Seconds of one section of LAMMPS's timing breakdown (Pair, Output, ...)."""
+    return r["seconds"] * r["shares"].get(name, 0.0) / 100.0
+
+
+def pair_seconds(r: dict) -> float:
+    return section_seconds(r, "Pair")
+
+
+def part_threads(work: Path, size: int, steps: int, pairs: int) -> None:
+    """2 threads against 1, from pairs of runs made one right after the other: the load of a
+    shared machine changes over minutes, so the two runs of a pair see about the same; the
+    median and range of the pairs' ratios are printed."""
+    print(f"## 1b. sph/adami/omp, 2 threads against 1: {pairs} pairs of runs one after the "
+          f"other ({size}^3, {steps} steps)\n")
+    ratios = {"the run": [], "the run without its final dump": [], "the pair style": []}
+    seconds = {1: [], 2: []}
+    for _ in range(pairs):
+        one = cs.ours(1, size, steps, work, threads=1)
+        two = cs.ours(1, size, steps, work, threads=2)
+        seconds[1].append(one["seconds"])
+        seconds[2].append(two["seconds"])
+        ratios["the run"].append(one["seconds"] / two["seconds"])
+        ratios["the run without its final dump"].append(
+            (one["seconds"] - section_seconds(one, "Output"))
+            / (two["seconds"] - section_seconds(two, "Output")))
+        ratios["the pair style"].append(pair_seconds(one) / pair_seconds(two))
+        print(f"pair: 1 thread {one['seconds']:.2f} s, 2 threads {two['seconds']:.2f} s, "
+              f"ratio {ratios['the run'][-1]:.3f}")
+    print()
+    for name, values in ratios.items():
+        print(f"2 threads / 1 thread, {name:<32} median {statistics.median(values):.2f} "
+              f"(range {min(values):.2f}-{max(values):.2f})")
+    print(f"(the final dump of all atoms is serial output, the same in both runs of a pair; "
+          f"the fastest 1-thread run over the fastest 2-thread run: "
+          f"{min(seconds[1]) / min(seconds[2]):.2f})\n")
 
 
 def part_scaling(work: Path, sizes: list[int], budget: float) -> None:
@@ -138,16 +176,20 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small sizes, a smoke test")
     parser.add_argument("--repeat", type=int, default=2, help="best of N in part 1")
+    parser.add_argument("--pairs", type=int, default=5,
+                        help="pairs of 1- and 2-thread runs in part 1b")
     args = parser.parse_args(argv)
     print(f"machine: {cs.machine()}\n")
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
         if args.quick:
             part_speed(work, 16, 20, 1)
+            part_threads(work, 16, 20, 1)
             part_scaling(work, [12, 16, 20], 2e5)
             part_bodies(work, 20, 10)
         else:
             part_speed(work, 30, 200, args.repeat)
+            part_threads(work, 30, 200, args.pairs)
             part_scaling(work, [20, 30, 45, 65], 4e6)
             part_bodies(work, 30, 100)
     return 0

@@ -80,9 +80,10 @@ PairSPHAdami::PairSPHAdami(LAMMPS *lmp) :
     Pair(lmp), rho0(0.0), soundspeed(0.0), p0(0.0), mu_default(0.0), cut(0.0), tait_b(0.0),
     w_norm(0.0), dw_norm(0.0), inv_cut(0.0), kind(nullptr), mu_type(nullptr), mu_ij(nullptr),
     have_solid(0), rigid(0), nmax(0), ndens(nullptr), press(nullptr), nsolid(nullptr),
-    output(nullptr), noutput(0), solid_row(nullptr), sums(nullptr), nsum(0), maxrows(0),
-    state(nullptr), nthreads(1), ndens_thr(1), force_thr(3), sums_thr(1), split_build(-1),
-    split_inum(0), split_nt(0), uniform_mu(1),
+    output(nullptr), noutput(0), fraction_on_demand(0), fraction_flag(0), fraction_now(1),
+    solid_row(nullptr), sums(nullptr), nsum(0), maxrows(0), state(nullptr), nthreads(1),
+    ndens_thr(1), force_thr(3), sums_thr(1), split_build(-1), split_inum(0), split_nt(0),
+    uniform_mu(1),
     mu_uniform(0.0), simd_request(1), simd(0), simd_extract(0.0), comm_stage(COMM_DENSITY)
 {
   gravity[0] = gravity[1] = gravity[2] = 0.0;
@@ -119,6 +120,7 @@ void PairSPHAdami::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
   grow_peratom();
+  fraction_now = !fraction_on_demand || fraction_flag;
 
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
@@ -396,7 +398,9 @@ void PairSPHAdami::adami_pass(int nt)
     return;
   }
   // each thread adds the pairs it found into its own copy of the sums and of nsolid (thread
-  // 0 into the atoms' arrays); the copies are summed afterwards
+  // 0 into the atoms' arrays); the copies are summed afterwards. The fluid atoms' nsolid
+  // serves the solid fraction only: not on the steps fix pair does not ask for it
+  const bool fraction = fraction_now;
   const int nrowvals = index_solid_rows(nall) * nsum;
   const int *row = solid_row;
   sums_thr.grow(nt, maxrows * nsum);
@@ -405,10 +409,12 @@ void PairSPHAdami::adami_pass(int nt)
 #endif
   {
     const int tid = susp_thread_id();
-    double *ns = ndens_thr.slot(tid, nsolid, nall);    // free again after the density pass
+    // ndens_thr is free again after the density pass
+    double *ns = fraction ? ndens_thr.slot(tid, nsolid, nall) : nullptr;
     double *sm = sums_thr.slot(tid, sums[0], nrowvals);
     if (tid == 0) {
-      for (int i = 0; i < nall; i++) ns[i] = 0.0;
+      if (fraction)
+        for (int i = 0; i < nall; i++) ns[i] = 0.0;
       for (int k = 0; k < nrowvals; k++) sm[k] = 0.0;
     }
     for (const auto *buffers : {&sf_pairs, &solid_pairs}) {
@@ -417,7 +423,7 @@ void PairSPHAdami::adami_pass(int nt)
         const KernelPair &pr = buffer.data[k];
         const int s = pr.s, f = pr.f;
         const double w = pr.w;
-        if (newton_pair || f < nlocal) ns[f] += w;
+        if (fraction && (newton_pair || f < nlocal)) ns[f] += w;
         if (!newton_pair && s >= nlocal) continue;
         const double rho_f = (rmass ? rmass[f] : mass[type[f]]) * ndens[f];
         const double rw = rho_f * w;
@@ -459,7 +465,7 @@ void PairSPHAdami::adami_pass(int nt)
     }
   }
   sums_thr.reduce(sums[0], nt, nrowvals);
-  ndens_thr.reduce(nsolid, nt, nall);
+  if (fraction) ndens_thr.reduce(nsolid, nt, nall);
 
   if (newton_pair) {
     comm_stage = COMM_ADAMI_SUMS;
@@ -948,73 +954,96 @@ double PairSPHAdami::init_one(int i, int j)
 int PairSPHAdami::pack_forward_comm(int n, int *list, double *buf, int /*pbc_flag*/,
                                     int * /*pbc*/)
 {
-  int m = 0;
+  // fixed sizes per atom (1 or 4): the threads of the /omp variant share the copying
+  const int nt = comm_threads(n);
   if (comm_stage == COMM_DENSITY) {
-    for (int k = 0; k < n; k++) buf[m++] = ndens[list[k]];
-  } else {
-    for (int k = 0; k < n; k++) {
-      const int j = list[k];
-      buf[m++] = press[j];
-      buf[m++] = state[j].v[0];
-      buf[m++] = state[j].v[1];
-      buf[m++] = state[j].v[2];
-    }
+#if defined(_OPENMP)
+#pragma omp parallel for num_threads(nt) schedule(static)
+#endif
+    for (int k = 0; k < n; k++) buf[k] = ndens[list[k]];
+    return n;
   }
-  return m;
+#if defined(_OPENMP)
+#pragma omp parallel for num_threads(nt) schedule(static)
+#endif
+  for (int k = 0; k < n; k++) {
+    const int j = list[k];
+    double *b = buf + 4 * k;
+    b[0] = press[j];
+    b[1] = state[j].v[0];
+    b[2] = state[j].v[1];
+    b[3] = state[j].v[2];
+  }
+  return 4 * n;
 }
 
 void PairSPHAdami::unpack_forward_comm(int n, int first, double *buf)
 {
-  int m = 0;
-  const int last = first + n;
+  const int nt = comm_threads(n);
   if (comm_stage == COMM_DENSITY) {
-    for (int i = first; i < last; i++) ndens[i] = buf[m++];
-  } else {
-    int *type = atom->type;
-    for (int i = first; i < last; i++) {
-      if (kind[type[i]] == SOLID) {
-        press[i] = buf[m];
-        state[i].v[0] = buf[m + 1];
-        state[i].v[1] = buf[m + 2];
-        state[i].v[2] = buf[m + 3];
-        state[i].pn2 = press[i] * state[i].inv_n2;
-      }
-      m += 4;
-    }
+#if defined(_OPENMP)
+#pragma omp parallel for num_threads(nt) schedule(static)
+#endif
+    for (int k = 0; k < n; k++) ndens[first + k] = buf[k];
+    return;
+  }
+  const int *type = atom->type;
+#if defined(_OPENMP)
+#pragma omp parallel for num_threads(nt) schedule(static)
+#endif
+  for (int k = 0; k < n; k++) {
+    const int i = first + k;
+    if (kind[type[i]] != SOLID) continue;
+    const double *b = buf + 4 * k;
+    press[i] = b[0];
+    state[i].v[0] = b[1];
+    state[i].v[1] = b[2];
+    state[i].v[2] = b[3];
+    state[i].pn2 = press[i] * state[i].inv_n2;
   }
 }
 
 int PairSPHAdami::pack_reverse_comm(int n, int first, double *buf)
 {
+  if (comm_stage == COMM_DENSITY) {
+    const int nt = comm_threads(n);
+#if defined(_OPENMP)
+#pragma omp parallel for num_threads(nt) schedule(static)
+#endif
+    for (int k = 0; k < n; k++) buf[k] = ndens[first + k];
+    return n;
+  }
+  // solid: the Adami sums (and the rigid fit); fluid: the solid neighbours' share, on the
+  // steps that compute it
   int m = 0;
   const int last = first + n;
-  if (comm_stage == COMM_DENSITY) {
-    for (int i = first; i < last; i++) buf[m++] = ndens[i];
-  } else {
-    // solid: the Adami sums (and the rigid fit); fluid: the solid neighbours' share
-    for (int i = first; i < last; i++) {
-      if (solid_row[i] >= 0)
-        for (int k = 0; k < nsum; k++) buf[m++] = sums[solid_row[i]][k];
-      else
-        buf[m++] = nsolid[i];
-    }
+  for (int i = first; i < last; i++) {
+    if (solid_row[i] >= 0)
+      for (int k = 0; k < nsum; k++) buf[m++] = sums[solid_row[i]][k];
+    else if (fraction_now)
+      buf[m++] = nsolid[i];
   }
   return m;
 }
 
 void PairSPHAdami::unpack_reverse_comm(int n, int *list, double *buf)
 {
-  int m = 0;
   if (comm_stage == COMM_DENSITY) {
-    for (int k = 0; k < n; k++) ndens[list[k]] += buf[m++];
-  } else {
-    for (int k = 0; k < n; k++) {
-      const int j = list[k];
-      if (solid_row[j] >= 0)
-        for (int c = 0; c < nsum; c++) sums[solid_row[j]][c] += buf[m++];
-      else
-        nsolid[j] += buf[m++];
-    }
+    // an atom is in one swap's list once: the threads add to different atoms
+    const int nt = comm_threads(n);
+#if defined(_OPENMP)
+#pragma omp parallel for num_threads(nt) schedule(static)
+#endif
+    for (int k = 0; k < n; k++) ndens[list[k]] += buf[k];
+    return;
+  }
+  int m = 0;
+  for (int k = 0; k < n; k++) {
+    const int j = list[k];
+    if (solid_row[j] >= 0)
+      for (int c = 0; c < nsum; c++) sums[solid_row[j]][c] += buf[m++];
+    else if (fraction_now)
+      nsolid[j] += buf[m++];
   }
 }
 
@@ -1029,6 +1058,12 @@ void *PairSPHAdami::extract(const char *name, int &dim)
   if (strcmp(name, "mu") == 0) return (void *) &mu_default;
   if (strcmp(name, "cutoff") == 0) return (void *) &cut;
   if (strcmp(name, "simd") == 0) return (void *) &simd_extract;    // 1: AVX2 loops in use
+  // fix pair with solid_fraction 1 sets this flag on its steps (and clears it after): the
+  // fluid atoms' solid fraction is then computed on those steps only
+  if (strcmp(name, "solid_fraction_flag") == 0) {
+    fraction_on_demand = 1;
+    return (void *) &fraction_flag;
+  }
   return nullptr;
 }
 

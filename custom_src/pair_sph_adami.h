@@ -80,6 +80,9 @@ class PairSPHAdami : public Pair {
   double *nsolid;     // sum of W over solid neighbours (self included for solid atoms)
   double *output;     // density or solid fraction, filled on request (extract_peratom)
   int noutput;        // length of output (allocated at the first request)
+  // the fluid atoms' nsolid only on the steps fix pair asks for it (solid_fraction 1 in fix
+  // pair: it sets the flag extract("solid_fraction_flag") points to), else every step
+  int fraction_on_demand, fraction_flag, fraction_now;
 
   // Adami sums of solid atoms only (see NSUM in the .cpp): row solid_row[i] of sums for a
   // solid atom i (local or ghost), -1 for a fluid atom; nsum columns (the rigid-motion fit
@@ -124,6 +127,8 @@ class PairSPHAdami : public Pair {
   // same functions with one thread. Thread t > 0 accumulates into its own arrays, summed
   // into the atoms' arrays afterwards.
   int nthreads;
+  // threads for copying n atoms' values into or out of a comm buffer (few: not worth a fork)
+  int comm_threads(int n) const { return (nthreads > 1 && n >= 4096) ? nthreads : 1; }
   SuspUtils::ThreadArrays ndens_thr;    // number density, 1 per atom
   SuspUtils::ThreadArrays force_thr;    // forces, 3 per atom
   SuspUtils::ThreadArrays sums_thr;     // Adami sums, nsum per solid row

@@ -76,10 +76,13 @@ def pair_style_command(rigid: bool = False, omp: bool = False, simd: bool = True
             + (" rigid yes" if rigid else "") + ("" if simd else " simd no"))
 
 
-def setup_lammps(lmp, config, newton="on", threads=0, simd=True):
+def setup_lammps(lmp, config, newton="on", threads=0, simd=True, fraction_trigger=0,
+                 fields_every=1):
     """Load a configuration into a LAMMPS instance and compute forces (run 0); with
     ``threads``, by sph/adami/omp on that many OpenMP threads; with ``simd=False``, on the
-    scalar loops only."""
+    scalar loops only. ``fix fields`` (fix pair) copies the fields every ``fields_every``
+    steps; ``fraction_trigger`` 1 has the style compute the solid fraction on those steps
+    only."""
     (xlo, xhi), (ylo, yhi), (zlo, zhi) = config["box"]
     pbc = " ".join("p" if p else "f" for p in config["periodic"])
     n = len(config["x"])
@@ -108,7 +111,7 @@ pair_coeff * *
 pair_coeff {FLUID2} {FLUID2} viscosity {config.get('mu2', PARAMS['mu2'])!r}
 comm_modify vel yes
 neighbor {0.3 * PARAMS['dx']} bin
-fix fields all pair 1 sph/adami{'/omp' if threads else ''} number_density 0 pressure 0 solid_fraction 0
+fix fields all pair {fields_every} sph/adami{'/omp' if threads else ''} number_density 0 pressure 0 solid_fraction {fraction_trigger}
 run 0 post no
 """)
 

@@ -122,6 +122,28 @@ def test_openmp_threads_give_the_plain_style_to_round_off(new_lammps, newton, ri
 
 
 @pytest.mark.parametrize("newton", ["on", "off"])
+@pytest.mark.parametrize("threads", [0, 2])
+def test_solid_fraction_on_the_steps_of_fix_pair_only_changes_nothing(new_lammps, config,
+                                                                       newton, threads):
+    """With fix pair's trigger (solid_fraction 1, as lammps-susp's input has it) the fluid
+    atoms' solid fraction is computed on the fix's steps only (every 3rd here; the Adami sums
+    then travel between ranks and periodic images without it): after 4 steps the fix holds the
+    solid fraction of step 3 and the atoms feel the forces of step 4, both as with
+    solid_fraction 0 (computed every step) to round-off."""
+    fields = []
+    for trigger in (0, 1):
+        lmp = new_lammps()
+        sph_cases.setup_lammps(lmp, config, newton, threads, fraction_trigger=trigger,
+                               fields_every=3)
+        lmp.command("run 4 post no")
+        fields.append(sph_cases.lammps_fields(lmp))
+    every_step, on_demand = fields
+    for key in ("f", "n", "p", "solid_fraction"):
+        assert _rel(on_demand[key], every_step[key]) < 1e-14, key
+    assert on_demand["solid_fraction"].max() > 0.9    # the walls' inside: values, not zeros
+
+
+@pytest.mark.parametrize("newton", ["on", "off"])
 @pytest.mark.parametrize("mu2", [sph_cases.PARAMS["mu2"], sph_cases.PARAMS["mu"]],
                          ids=["two-viscosities", "one-viscosity"])
 def test_simd_loops_give_the_scalar_loops_and_the_formulas(new_lammps, newton, mu2):
