@@ -67,11 +67,12 @@ def part_speed(work: Path, size: int, steps: int, repeat: int) -> None:
         print(f"{label:<16} {'ratio ours/built-in':<34} {'':>7} {'':>10} "
               f"{own['rate'] / ref['rate']:>15.2f}")
         rates[label], runs[label], refs[label] = own["rate"], own, ref
-    same_skin = best(lambda: cs.ours(1, size, steps, work, skin=0.3), repeat)
-    print(f"{'1 rank':<16} {'sph/adami, skin 0.3 dx (built-in)':<34} {same_skin['atoms']:>7} "
-          f"{same_skin['neighs']:>10.1f} {same_skin['rate'] / 1e6:>15.3f}")
-    print(f"{'1 rank':<16} {'ratio at equal list entries':<34} {'':>7} {'':>10} "
-          f"{same_skin['rate'] / refs['1 rank']['rate']:>15.2f}")
+    for ranks, label in ((1, "1 rank"), (2, "2 ranks")):
+        same_skin = best(lambda: cs.ours(ranks, size, steps, work, skin=0.3), repeat)
+        print(f"{label:<16} {'sph/adami, skin 0.3 dx (built-in)':<34} {same_skin['atoms']:>7} "
+              f"{same_skin['neighs']:>10.1f} {same_skin['rate'] / 1e6:>15.3f}")
+        print(f"{label:<16} {'ratio at equal list entries':<34} {'':>7} {'':>10} "
+              f"{same_skin['rate'] / refs[label]['rate']:>15.2f}")
 
     one, two = runs["1 rank 1 thread"], runs["1 rank 2 threads"]
     print(f"\n2 threads / 1 thread (sph/adami/omp): "
