@@ -118,8 +118,12 @@ def test_ctrl_c_saves_the_state_and_resume_finishes_the_run(tmp_path):
         "[fluid]\ndensity=1000.0\nviscosity=0.1\n[walls]\nspeed=0.01\n"
         "[run]\nend_time=0.6\noutput_interval=0.01\nrestart_interval=0.3\n")
     out = tmp_path / "out"
+    # the child starts with SIGINT's default action, as in a terminal: a test session started
+    # in the background (e.g. `.ci/run &`) ignores SIGINT, children inherit that, and Python
+    # then leaves it ignored (no KeyboardInterrupt)
     proc = subprocess.Popen(cli_command() + ["run", str(path), "-o", str(out), "--no-progress"],
-                            stderr=subprocess.PIPE, text=True)
+                            stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.time() + 60
     while time.time() < deadline and not (out / "profile.lammps").exists():
         time.sleep(0.05)
