@@ -89,6 +89,11 @@ def pair_seconds(r: dict) -> float:
     return section_seconds(r, "Pair")
 
 
+def seconds_without_output(r: dict) -> float:
+    """The loop time less LAMMPS's Output section (the final dump of all atoms)."""
+    return r["seconds"] - section_seconds(r, "Output")
+
+
 def part_threads(work: Path, size: int, steps: int, pairs: int) -> None:
     """2 threads against 1, from pairs of runs made one right after the other: the load of a
     shared machine changes over minutes, so the two runs of a pair see about the same; the
@@ -104,8 +109,7 @@ def part_threads(work: Path, size: int, steps: int, pairs: int) -> None:
         seconds[2].append(two["seconds"])
         ratios["the run"].append(one["seconds"] / two["seconds"])
         ratios["the run without its final dump"].append(
-            (one["seconds"] - section_seconds(one, "Output"))
-            / (two["seconds"] - section_seconds(two, "Output")))
+            seconds_without_output(one) / seconds_without_output(two))
         ratios["the pair style"].append(pair_seconds(one) / pair_seconds(two))
         print(f"pair: 1 thread {one['seconds']:.2f} s, 2 threads {two['seconds']:.2f} s, "
               f"ratio {ratios['the run'][-1]:.3f}")
@@ -165,7 +169,7 @@ def part_bodies(work: Path, resolution: int, steps: int) -> None:
                                               "-var", "out", str(work)], work)
         cost = 1e6 / r["rate"]
         # the one dump at the end is the same for all three: compared without it
-        bare = cost * (1.0 - r["shares"].get("Output", 0.0) / 100.0)
+        bare = 1e6 * seconds_without_output(r) / (r["steps"] * r["atoms"])
         base = base or bare
         print(f"{n:>6} {r['atoms']:>8} {cost:>13.3f} {bare:>10.3f} {bare / base:>6.2f} "
               + " ".join(f"{r['shares'].get(k, 0.0):>8.1f}" for k in names))
