@@ -12,7 +12,6 @@
 
 #include "pair_repulsion_exp.h"
 #include "susp_utils.h"
-#include "susp_utils.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -90,16 +89,18 @@ void PairRepulsionExp::compute(int eflag, int vflag)
     const int tid = susp_thread_id();
     int from, to;
     SuspUtils::thread_range(inum, tid, nt, from, to);
-    double *fr = force_thr.slot(tid, atom->f[0], nall);
+    double *fr = force_thr.slot(tid, atom->f[0]);
     if (newton)
       energy += tally ? compute_range<1, 1>(from, to, fr) : compute_range<1, 0>(from, to, fr);
     else
       energy += tally ? compute_range<0, 1>(from, to, fr) : compute_range<0, 0>(from, to, fr);
   }
-  force_thr.reduce(atom->f[0], nt, newton ? nall : nlocal);
+  force_thr.reduce(atom->f[0], nt, newton ? nall : nlocal, newton ? nlocal : 0);
   if (eflag_global && !tally) eng_vdwl += energy;
 
-  if (vflag_fdotr) virial_fdotr_compute();
+  if (vflag_fdotr && !SuspUtils::virial_fdotr(atom->f[0], atom->x[0], nall, nlocal, nt,
+                                              neighbor->includegroup, virial))
+    virial_fdotr_compute();
 }
 
 /* ----------------------------------------------------------------------

@@ -81,9 +81,9 @@ PairSPHAdami::PairSPHAdami(LAMMPS *lmp) :
     w_norm(0.0), dw_norm(0.0), inv_cut(0.0), kind(nullptr), mu_type(nullptr), mu_ij(nullptr),
     have_solid(0), rigid(0), nmax(0), ndens(nullptr), press(nullptr), nsolid(nullptr),
     output(nullptr), noutput(0), fraction_on_demand(0), fraction_flag(0), fraction_now(1),
-    solid_row(nullptr), sums(nullptr), nsum(0), maxrows(0), state(nullptr), nthreads(1),
-    ndens_thr(1), force_thr(3), sums_thr(1), split_build(-1), split_inum(0), split_nt(0),
-    uniform_mu(1),
+    solid_row(nullptr), sums(nullptr), nsum(0), maxrows(0), rows_build(-1), rows_nall(0),
+    rows_count(0), rows_local(0), state(nullptr), nthreads(1), ndens_thr(1), force_thr(3),
+    sums_thr(1), split_build(-1), split_inum(0), split_nt(0), uniform_mu(1),
     mu_uniform(0.0), simd_request(1), simd(0), simd_extract(0.0), comm_stage(COMM_DENSITY)
 {
   gravity[0] = gravity[1] = gravity[2] = 0.0;
@@ -156,40 +156,49 @@ void PairSPHAdami::compute(int eflag, int vflag)
         state[i].x[1] = x[i].y;
         state[i].x[2] = x[i].z;
         state[i].v[0] = (kind[type[i]] == SOLID) ? 1.0 : 0.0;
+        ndens[i] = 0.0;    // thread 0 sums into it, the others into their (zero) copies
       }
     }
 #if defined(_OPENMP)
 #pragma omp barrier
 #endif
     const int from = split_density[tid], to = split_density[tid + 1];
-    double *nd = ndens_thr.slot(tid, ndens, nall);
-    if (tid == 0)
-      for (int i = 0; i < nall; i++) ndens[i] = 0.0;
+    double *nd = ndens_thr.slot(tid, ndens);
     sf_pairs[tid].n = solid_pairs[tid].n = body_pairs[tid].n = 0;
     if (newton)
       density_range<1>(from, to, nd, sf_pairs[tid], solid_pairs[tid], body_pairs[tid]);
     else
       density_range<0>(from, to, nd, sf_pairs[tid], solid_pairs[tid], body_pairs[tid]);
   }
-  ndens_thr.reduce(ndens, nt, nall);
+  ndens_thr.reduce(ndens, nt, nall, newton ? nlocal : 0);
   if (newton) {
     comm_stage = COMM_DENSITY;
     comm->reverse_comm(this, 1);
   }
-  const double w0 = w_norm;    // W(0)
-  for (int i = 0; i < nlocal; i++) ndens[i] += w0;
-  comm_stage = COMM_DENSITY;
-  comm->forward_comm(this, 1);
-
-  // ---- 2. equation of state, 3. Adami values of solid atoms
+  // ---- 2. equation of state of owned atoms with their self term W(0), then of ghosts with
+  // the owners' densities
+  const double w0 = w_norm;
 #if defined(_OPENMP)
 #pragma omp parallel num_threads(nt)
 #endif
   {
     int lo, hi;
-    SuspUtils::thread_range(nall, susp_thread_id(), nt, lo, hi);
+    SuspUtils::thread_range(nlocal, susp_thread_id(), nt, lo, hi);
+    for (int i = lo; i < hi; i++) ndens[i] += w0;
     equation_of_state(lo, hi);
   }
+  comm_stage = COMM_DENSITY;
+  comm->forward_comm(this, 1);
+#if defined(_OPENMP)
+#pragma omp parallel num_threads(nt)
+#endif
+  {
+    int lo, hi;
+    SuspUtils::thread_range(nall - nlocal, susp_thread_id(), nt, lo, hi);
+    equation_of_state(nlocal + lo, nlocal + hi);
+  }
+
+  // ---- 3. Adami values of solid atoms
   adami_pass(nt);
 
   // ---- 4. forces: the force pass skips the lists of solid atoms, whose fluid pairs each
@@ -201,7 +210,7 @@ void PairSPHAdami::compute(int eflag, int vflag)
   {
     const int tid = susp_thread_id();
     const int from = split_force[tid], to = split_force[tid + 1];
-    double *fr = force_thr.slot(tid, atom->f[0], nall);
+    double *fr = force_thr.slot(tid, atom->f[0]);
     if (newton) {
       if (tally)
         force_range<1, 1, 0>(from, to, fr, solid_pairs[tid], body_pairs[tid]);
@@ -218,9 +227,11 @@ void PairSPHAdami::compute(int eflag, int vflag)
         force_range<0, 0, 0>(from, to, fr, solid_pairs[tid], body_pairs[tid]);
     }
   }
-  force_thr.reduce(atom->f[0], nt, newton ? nall : nlocal);
+  force_thr.reduce(atom->f[0], nt, newton ? nall : nlocal, newton ? nlocal : 0);
 
-  if (vflag_fdotr) virial_fdotr_compute();
+  if (vflag_fdotr && !SuspUtils::virial_fdotr(atom->f[0], atom->x[0], nall, nlocal, nt,
+                                              neighbor->includegroup, virial))
+    virial_fdotr_compute();
 }
 
 /* ----------------------------------------------------------------------
@@ -401,7 +412,7 @@ void PairSPHAdami::adami_pass(int nt)
   // 0 into the atoms' arrays); the copies are summed afterwards. The fluid atoms' nsolid
   // serves the solid fraction only: not on the steps fix pair does not ask for it
   const bool fraction = fraction_now;
-  const int nrowvals = index_solid_rows(nall) * nsum;
+  const int nrowvals = solid_rows(nall) * nsum;
   const int *row = solid_row;
   sums_thr.grow(nt, maxrows * nsum);
 #if defined(_OPENMP)
@@ -409,14 +420,20 @@ void PairSPHAdami::adami_pass(int nt)
 #endif
   {
     const int tid = susp_thread_id();
-    // ndens_thr is free again after the density pass
-    double *ns = fraction ? ndens_thr.slot(tid, nsolid, nall) : nullptr;
-    double *sm = sums_thr.slot(tid, sums[0], nrowvals);
-    if (tid == 0) {
-      if (fraction)
-        for (int i = 0; i < nall; i++) ns[i] = 0.0;
-      for (int k = 0; k < nrowvals; k++) sm[k] = 0.0;
+    // thread 0 sums into the atoms' arrays, cleared by all threads; the others into their
+    // (zero) copies; ndens_thr is free again after the density pass
+    int lo, hi;
+    if (fraction) {
+      SuspUtils::thread_range(nall, tid, nt, lo, hi);
+      for (int i = lo; i < hi; i++) nsolid[i] = 0.0;
     }
+    SuspUtils::thread_range(nrowvals, tid, nt, lo, hi);
+    for (int k = lo; k < hi; k++) sums[0][k] = 0.0;
+#if defined(_OPENMP)
+#pragma omp barrier
+#endif
+    double *ns = fraction ? ndens_thr.slot(tid, nsolid) : nullptr;
+    double *sm = sums_thr.slot(tid, sums[0]);
     for (const auto *buffers : {&sf_pairs, &solid_pairs}) {
       const PairBuffer &buffer = (*buffers)[tid];
       for (int k = 0; k < buffer.n; k++) {
@@ -464,8 +481,8 @@ void PairSPHAdami::adami_pass(int nt)
       }
     }
   }
-  sums_thr.reduce(sums[0], nt, nrowvals);
-  if (fraction) ndens_thr.reduce(nsolid, nt, nall);
+  sums_thr.reduce(sums[0], nt, nrowvals, newton_pair ? rows_local * nsum : 0);
+  if (fraction) ndens_thr.reduce(nsolid, nt, nall, newton_pair ? nlocal : 0);
 
   if (newton_pair) {
     comm_stage = COMM_ADAMI_SUMS;
@@ -665,19 +682,41 @@ void PairSPHAdami::grow_peratom()
   memory->create(solid_row, nmax, "sph/adami:solid_row");
   state = (AtomState *) aligned_alloc(alignof(AtomState), (size_t) nmax * sizeof(AtomState));
   if (!state) error->one(FLERR, "Pair style sph/adami: out of memory for {} atoms", nmax);
+  rows_build = -1;
 }
 
 /* ----------------------------------------------------------------------
-   a row of sums for every solid atom among the first nall (local and ghost); returns the
-   number of rows. Rows grow by a quarter beyond the need, so that a count that changes a
-   little from step to step does not reallocate.
+   the number of solid rows, the index made anew only when the neighbour list was built
+   since (atoms are exchanged, sorted and ghosts made only then); it was a serial pass over
+   all atoms every step
+------------------------------------------------------------------------- */
+
+int PairSPHAdami::solid_rows(int nall)
+{
+  if (neighbor->ncalls != rows_build || nall != rows_nall) {
+    rows_count = index_solid_rows(nall);
+    rows_build = neighbor->ncalls;
+    rows_nall = nall;
+  }
+  return rows_count;
+}
+
+/* ----------------------------------------------------------------------
+   a row of sums for every solid atom among the first nall (local and ghost; owned atoms'
+   rows first); returns the number of rows. Rows grow by a quarter beyond the need, so that
+   a count that changes a little from step to step does not reallocate.
 ------------------------------------------------------------------------- */
 
 int PairSPHAdami::index_solid_rows(int nall)
 {
   const int *type = atom->type;
   int rows = 0;
-  for (int i = 0; i < nall; i++) solid_row[i] = (kind[type[i]] == SOLID) ? rows++ : -1;
+  auto index = [&](int from, int to) {
+    for (int i = from; i < to; i++) solid_row[i] = (kind[type[i]] == SOLID) ? rows++ : -1;
+  };
+  index(0, atom->nlocal);
+  rows_local = rows;
+  index(atom->nlocal, nall);
   const int ncol = rigid ? NSUM : RIGID0;
   if (rows > maxrows || ncol != nsum) {
     memory->destroy(sums);
@@ -905,7 +944,7 @@ void PairSPHAdami::coeff(int narg, char **arg)
 
 void PairSPHAdami::init_style()
 {
-  split_build = -1;
+  split_build = rows_build = -1;    // types or their kinds may have changed
   resolve_types();
   for (int t = 1; t <= atom->ntypes; t++)
     if (kind[t] < 0)

@@ -90,6 +90,10 @@ class PairSPHAdami : public Pair {
   int *solid_row;
   double **sums;
   int nsum, maxrows;
+  // the index holds while the atoms keep their indices, i.e. until the next neighbour-list
+  // build (neighbor->ncalls then; -1: none yet, or the per-atom arrays were reallocated)
+  bigint rows_build;
+  int rows_nall, rows_count, rows_local;    // rows_local: rows of owned atoms (the first)
 
   // what the force pass reads of atom j, in one cache line: position, velocity (fluid) or
   // Adami's v* (solid), p/n^2 with p* for a solid, 1/n^2
@@ -146,6 +150,7 @@ class PairSPHAdami : public Pair {
 
   void allocate();
   void grow_peratom();
+  int solid_rows(int nall);
   int index_solid_rows(int nall);
   void grow_thread_arrays(int nt);
   void resolve_types();

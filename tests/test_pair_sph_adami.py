@@ -113,12 +113,54 @@ def test_newton_pair_on_and_off_agree(new_lammps, config):
 @pytest.mark.parametrize("newton", ["on", "off"])
 @pytest.mark.parametrize("rigid", [False, True], ids=["walls", "rigid-body"])
 def test_openmp_threads_give_the_plain_style_to_round_off(new_lammps, newton, rigid):
-    """sph/adami/omp on 2 threads against sph/adami: only the order of the sums differs."""
+    """sph/adami/omp on 2 threads against sph/adami: only the order of the sums differs.
+    Three computes at the same positions (run 0, then 2 steps without an integrator): the
+    threads' private copies must be zero again after each step's reduction."""
     config = sph_cases.channel_config(omega=(30.0, -20.0, 50.0) if rigid else None)
-    plain = _compute(new_lammps, config, newton)
-    threaded = _compute(new_lammps, config, newton, threads=2)
+    fields = []
+    for threads in (0, 2):
+        lmp = new_lammps()
+        sph_cases.setup_lammps(lmp, config, newton, threads)
+        lmp.command("run 2 post no")
+        fields.append(sph_cases.lammps_fields(lmp))
+    plain, threaded = fields
     for key in ("f", "n", "p", "solid_fraction"):
         assert _rel(threaded[key], plain[key]) < 1e-12, key
+
+
+def _pair_virial(new_lammps, config, newton, threads, per_atom):
+    """The pair virial W_ab (xx, yy, zz, xy, xz, yz) of one force compute: from the global
+    pressure (newton on: sum_i f_i x_i over owned and ghost atoms, on the style's threads), or
+    with per_atom from compute stress/atom summed over the atoms (LAMMPS tallies each pair,
+    one thread)."""
+    from lammps import LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR
+
+    lmp = new_lammps()
+    sph_cases.setup_lammps(lmp, config, newton, threads)
+    if per_atom:
+        lmp.command("compute sa all stress/atom NULL pair")
+        lmp.command("compute w all reduce sum c_sa[1] c_sa[2] c_sa[3] c_sa[4] c_sa[5] c_sa[6]")
+        scale = -1.0    # stress/atom is minus the virial
+    else:
+        lmp.command("compute w all pressure NULL pair")
+        lo, hi = lmp.extract_box()[:2]
+        scale = float(np.prod(np.subtract(hi, lo)))    # pressure = W / V (si: nktv2p 1)
+    lmp.command("thermo_style custom step " + " ".join(f"c_w[{k}]" for k in range(1, 7)))
+    lmp.command("run 0 post no")
+    return scale * np.array(lmp.numpy.extract_compute("w", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR))
+
+
+@pytest.mark.parametrize("newton", ["on", "off"])
+@pytest.mark.parametrize("threads", [0, 2])
+def test_global_virial_equals_the_sum_of_the_pairs(new_lammps, config, newton, threads):
+    """The style's global virial (with newton on: f.r over owned and ghost atoms, summed by
+    the threads, ghosts on thread 0) against LAMMPS's pair-by-pair tally of per-atom virials,
+    to round-off (1e-12 of the largest component; the channel is periodic in x and y, so
+    ghosts carry part of it)."""
+    global_ = _pair_virial(new_lammps, config, newton, threads, per_atom=False)
+    tallied = _pair_virial(new_lammps, config, newton, threads, per_atom=True)
+    assert np.abs(tallied).max() > 0.0
+    assert _rel(global_, tallied) < 1e-12
 
 
 @pytest.mark.parametrize("newton", ["on", "off"])

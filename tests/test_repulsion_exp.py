@@ -45,6 +45,7 @@ pair_coeff 1 1 {F0} {TAU} {D0} {RC}
 thermo_style custom step pe
 thermo_modify norm no
 run 0 post no
+run 2 post no
 """)
     f = lmp.numpy.extract_atom("f")[:2].copy()
     return f, lmp.get_thermo("pe")
@@ -106,7 +107,9 @@ def test_needs_molecule_ids(new_lammps):
 
 def many_particles(new_lammps, threads, newton):
     """400 particles of 40 bodies at random in a periodic box, most within the cut-off of
-    particles of other bodies; forces (by atom ID) and energy."""
+    particles of other bodies; forces (by atom ID) and energy after three computes at the
+    same positions (run 0, then 2 steps without an integrator: the threads' private force
+    copies must be zero again after each step)."""
     rng = np.random.default_rng(3)
     n = 400
     x = rng.uniform(0.0, 0.01, size=(n, 3))
@@ -131,6 +134,7 @@ pair_coeff 1 1 {F0} {TAU} {D0} {RC}
 thermo_style custom step pe
 thermo_modify norm no
 run 0 post no
+run 2 post no
 """)
     nlocal = lmp.extract_global("nlocal")
     order = np.argsort(lmp.numpy.extract_atom("id")[:nlocal])
