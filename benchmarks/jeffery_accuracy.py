@@ -58,7 +58,8 @@ def spheroid_scene(resolution: int, box_scale: float, height_scale: float,
         "domain": {"lx": lx, "ly": ly, "height": h, "resolution": round(h / dx)},
         "fluid": fluid,
         "walls": {"speed": SHEAR * h / 2},
-        "run": {"end_time": end_time, "output_interval": 0.02},
+        # bodies and profiles every 0.02 s; the particle dump (not read) at start and end
+        "run": {"end_time": end_time, "output_interval": 0.02, "particles_interval": end_time},
         "bodies": [{"shape": "spheroid", "a": A, "b": B, "center": [lx / 2, ly / 2, h / 2],
                     "theta": math.pi / 2, "phi": -0.4}],
     }

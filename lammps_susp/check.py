@@ -69,8 +69,12 @@ def assess(plan: Plan, n_ranks: int = 1) -> Report:
     rep.add("time step", f"{num.dt:.4g} s, limited by the {num.dt_limited_by} term "
             f"({limits})", "dt", num.dt)
     rep.values["dt_limited_by"] = num.dt_limited_by
+    particles = ("" if num.particles_every == num.output_every else
+                 f", particle dump every {num.particles_every} steps "
+                 f"({num.particles_every * num.dt:.4g} s)")
     rep.add("steps", f"{num.n_steps} to t = {num.end_time:.4g} s, output every "
-            f"{num.output_every} steps ({num.output_interval:.4g} s)", "n_steps", num.n_steps)
+            f"{num.output_every} steps ({num.output_interval:.4g} s){particles}", "n_steps",
+            num.n_steps)
     rep.add("sound speed", f"{num.sound_speed:.4g} m/s ({num.sound_speed_reason}), background "
             f"pressure {num.background_pressure:.4g} Pa")
     mach = num.mach

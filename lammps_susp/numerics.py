@@ -26,6 +26,9 @@ Defaults, each with its reason (model.md; Morris et al. 1997; the authors' HOOMD
 * outputs every ``output_interval`` (``end_time/20`` by default): dt is rounded down so that
   an interval is a whole number of steps, and the run ends at the first step at or after
   ``end_time``;
+* a particle-dump frame at every output (or every ``particles_interval``, rounded to
+  outputs: the dump of every particle is the largest output and, being written by one rank,
+  a large share of a run with frequent outputs);
 * a restart file about every ``end_time/20`` (or ``restart_interval``, rounded to outputs):
   an interrupted run loses at most that much.
 """
@@ -71,6 +74,7 @@ class Numerics:
     n_steps: int = 0
     output_every: int = 1  #: steps between outputs
     restart_every: int = 1  #: steps between restart files (a multiple of output_every)
+    particles_every: int = 1  #: steps between particle-dump frames (a multiple of output_every)
     skin: float = 0.0  #: neighbour skin [m]
     comm_cutoff: float | None = None  #: ghost cutoff when bodies need more than the pair's [m]
     body_mass: tuple[float, ...] = ()  #: particle mass of each body [kg]
@@ -197,6 +201,14 @@ def choose_numerics(scene: Scene, geometry: Geometry) -> Numerics:
     output_every = max(1, math.ceil(interval / dt_wanted * (1.0 - 1e-12)))
     dt = interval / output_every
     n_steps = max(1, math.ceil(run.end_time / dt * (1.0 - 1e-12)))
+    if run.particles_interval is not None:
+        if run.particles_interval < interval * (1.0 - 1e-9):
+            raise SceneError(f"{scene.source}: [run] particles_interval = "
+                             f"{run.particles_interval!r}: shorter than the output interval, "
+                             f"{interval:.4g} s (the particle fields are computed at outputs)")
+        particles_outputs = max(1, round(run.particles_interval / (output_every * dt)))
+    else:
+        particles_outputs = 1
     if run.restart_interval is not None:
         restart_outputs = max(1, round(run.restart_interval / (output_every * dt)))
     else:
@@ -222,6 +234,7 @@ def choose_numerics(scene: Scene, geometry: Geometry) -> Numerics:
         n_steps=n_steps,
         output_every=output_every,
         restart_every=restart_outputs * output_every,
+        particles_every=particles_outputs * output_every,
         skin=skin,
         comm_cutoff=comm_cutoff,
         body_mass=body_mass,

@@ -5,7 +5,8 @@ Contract (documented in the README):
 ``input.lmp``              the LAMMPS input that ran (runs unchanged with ``lmp``)
 ``log.lammps``             LAMMPS's log
 ``particles.lammpstrj``    dump: id type (mol) x y z vx vy vz density pressure solid_fraction,
-                           every output; atoms in LAMMPS's order, not by id (saves memory)
+                           every output (or every [run] particles_interval); atoms in
+                           LAMMPS's order, not by id (saves memory)
 ``profile.lammps``         LAMMPS's raw slab averages (fix ave/chunk)
 ``profile.csv``            time, z, vx: mean fluid x-velocity in slabs of one lattice spacing,
                            z from the bottom wall's fluid-side surface

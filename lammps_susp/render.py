@@ -147,6 +147,7 @@ def context(plan: Plan) -> dict:
         "solid_fraction_limit": SOLID_FRACTION_LIMIT,
         "body_overlap": overlap_distance(plan) if geo.bodies else None,
         "output_every": num.output_every,
+        "particles_every": num.particles_every,
         "n_steps": num.n_steps,
     }
 

@@ -46,6 +46,8 @@ def job_description(plan: Plan) -> dict:
         "dt": num.dt,
         "output_every": num.output_every,
         "output_interval": num.output_interval,
+        "particles_every": num.particles_every,
+        "particles_interval": num.particles_every * num.dt,
         "end_time_planned": num.end_time,
         "spacing": geo.spacing,
         "support": geo.support,

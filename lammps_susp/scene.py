@@ -15,7 +15,7 @@ Tables and keys (units in brackets; defaults and their reasons in the README):
 ``[walls]``       ``speed`` [m/s] (top +U, bottom -U along x) or ``top``/``bottom`` vectors
 ``[body_force]``  ``acceleration = [gx, gy, gz]`` [m/s^2]
 ``[run]``         ``end_time`` [s], optional ``dt`` [s], ``output_interval`` [s],
-                  ``restart_interval`` [s]
+                  ``particles_interval`` [s], ``restart_interval`` [s]
 """
 
 from __future__ import annotations
@@ -79,6 +79,8 @@ class RunSettings:
     end_time: float  #: simulated time [s]
     dt: float | None = None  #: time step [s]; None: from eq. 26 with a safety factor
     output_interval: float | None = None  #: time between outputs [s]; None: end_time/20
+    #: time between frames of the particle dump [s], rounded to outputs; None: every output
+    particles_interval: float | None = None
     restart_interval: float | None = None  #: time between restart files [s]; None: ~end/20
 
 
@@ -403,11 +405,19 @@ def _read_run(t: _Table) -> RunSettings:
     interval = t.real("output_interval", "simulated time between outputs, s", required=False)
     if interval is not None and interval > end_time:
         t.fail(f"[run] output_interval = {interval!r}: must not exceed end_time = {end_time!r}")
+    particles = t.real("particles_interval",
+                       "simulated time between frames of the particle dump, s", required=False)
+    if particles is not None and particles > end_time:
+        t.fail(f"[run] particles_interval = {particles!r}: must not exceed end_time = "
+               f"{end_time!r}")
+    if particles is not None and interval is not None and particles < interval * (1 - 1e-9):
+        t.fail(f"[run] particles_interval = {particles!r}: must be at least output_interval = "
+               f"{interval!r} (the particle fields are computed at outputs)")
     restart = t.real("restart_interval", "simulated time between restart files, s",
                      required=False)
     t.finish()
     return RunSettings(end_time=end_time, dt=dt, output_interval=interval,
-                       restart_interval=restart)
+                       particles_interval=particles, restart_interval=restart)
 
 
 def _read_initial_velocity(t: _Table) -> str:

@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from lammps_susp import scene_from_dict
+from lammps_susp import SceneError, scene_from_dict
 from lammps_susp.kernel import lattice_number_density
 from lammps_susp.numerics import BACKGROUND_PRESSURE_FACTOR, DT_SAFETY
 from lammps_susp.plan import prepare
@@ -74,3 +74,23 @@ def test_mass_gives_the_rest_density_on_the_lattice():
     dx = plan.geometry.spacing
     n0 = lattice_number_density(dx, 3.4 * dx)
     assert plan.numerics.mass * n0 == pytest.approx(1000.0, rel=1e-14)
+
+
+def test_particle_dump_interval_is_a_whole_number_of_outputs():
+    """Default: a frame at every output; given: rounded to outputs (0.026 s with outputs of
+    0.005 s: every 5th output); shorter than the outputs: refused, naming both."""
+    num = prepare(scene_from_dict(BASE)).numerics
+    assert num.particles_every == num.output_every
+    data = modified("run.particles_interval", 0.026)
+    data["run"]["output_interval"] = 0.005
+    num = prepare(scene_from_dict(data)).numerics
+    assert num.particles_every == 5 * num.output_every
+    data["run"]["particles_interval"] = 0.004
+    with pytest.raises(SceneError, match=r"particles_interval = 0.004: must be at least "
+                                         r"output_interval = 0.005"):
+        scene_from_dict(data, source="s.toml")
+    # with the default output interval (end_time / 20 = 0.005 s) the plan refuses it
+    data = modified("run.particles_interval", 0.004)
+    with pytest.raises(SceneError, match=r"particles_interval = 0.004: shorter than the "
+                                         r"output interval, 0.005 s"):
+        prepare(scene_from_dict(data, source="s.toml"))

@@ -27,7 +27,9 @@ def with_bodies():
     data = copy.deepcopy(CHANNEL)
     data["domain"].update(lx=0.008, ly=0.008)
     data["fluid"]["initial_velocity"] = "couette"
-    data["run"].update(end_time=0.06, output_interval=0.002, restart_interval=0.006)
+    # particle dump every 2nd output, restarts every 3rd: some restarts fall between frames
+    data["run"].update(end_time=0.06, output_interval=0.002, restart_interval=0.006,
+                       particles_interval=0.004)
     data["bodies"] = [
         {"shape": "sphere", "radius": 0.0012, "center": [0.0003, 0.004, 0.0035]},
         {"shape": "spheroid", "a": 0.0015, "b": 0.001, "center": [0.0045, 0.004, 0.0065],
@@ -85,8 +87,17 @@ def test_killed_run_resumes_to_the_uninterrupted_result(tmp_path, case):
         for column in a.columns:
             scale = np.abs(a[column]).max()
             assert np.abs(a[column] - b[column]).max() <= 1e-8 * scale, (name, column)
-    frames = (out / "particles.lammpstrj").read_text().count("ITEM: TIMESTEP")
-    assert frames == reference.summary["n_outputs"]
+    steps = dump_steps(out / "particles.lammpstrj")
+    assert steps == dump_steps(reference.out / "particles.lammpstrj")
+    every = reference.summary["particles_every"]
+    assert steps == list(range(0, n_steps + 1, every))
+    assert every == reference.summary["output_every"] * (1 if case == "channel" else 2)
+
+
+def dump_steps(path):
+    """The step of each frame of a LAMMPS text dump."""
+    lines = path.read_text().splitlines()
+    return [int(lines[k + 1]) for k, line in enumerate(lines) if line == "ITEM: TIMESTEP"]
 
 
 def test_resume_refuses_what_it_cannot_continue(tmp_path):

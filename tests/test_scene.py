@@ -86,6 +86,8 @@ BAD = [
     ("run.end_time", math.nan, "[run] end_time = nan: must be finite"),
     ("run.dt", -1e-4, "[run] dt = -0.0001: must be positive"),
     ("run.output_interval", 1.0, "[run] output_interval = 1.0: must not exceed end_time"),
+    ("run.particles_interval", 1.0, "[run] particles_interval = 1.0: must not exceed end_time"),
+    ("run.particles_interval", 0.0, "[run] particles_interval = 0.0: must be positive"),
     ("fluid.sound_speed", 0.0, "[fluid] sound_speed = 0.0: must be positive"),
     ("fluid.background_pressure", -1.0, "[fluid] background_pressure = -1.0: must be >= 0"),
     ("walls.top", [0.01, 0.0, 0.0], "give either speed or top/bottom"),

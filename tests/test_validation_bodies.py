@@ -112,7 +112,8 @@ def spheroid_scene(lx_dx, ly_dx, end_time):
     data["fluid"].update(viscosity=0.0267, initial_velocity="couette",
                          background_pressure=0.01 * 1000.0 * 0.15**2)
     data["walls"] = {"speed": SHEAR * h / 2}
-    data["run"] = {"end_time": end_time, "output_interval": 0.02}
+    # the body's state every 0.02 s; the particles (not used here) at the start and the end
+    data["run"] = {"end_time": end_time, "output_interval": 0.02, "particles_interval": end_time}
     data["bodies"] = [{"shape": "spheroid", "a": 4.5 * DX, "b": 3 * DX,
                        "center": [lx_dx / 2 * DX, ly_dx / 2 * DX, h / 2],
                        "theta": math.pi / 2, "phi": -0.4}]
