@@ -106,6 +106,8 @@ def context(plan: Plan) -> dict:
     if g_mag > 0.0:
         body_force = {"magnitude": g_mag, "direction": [x / g_mag for x in g]}
     walls = [("wall_bottom", scene.walls.bottom), ("wall_top", scene.walls.top)]
+    moving = [{"group": name, "velocity": list(v)} for name, v in walls
+              if any(x != 0.0 for x in v)]
     btypes = body_types(plan)
     distinct = sorted(set(btypes))
     masses = [{"type": t, "mass": num.mass} for t in TYPES.values()]
@@ -137,8 +139,9 @@ def context(plan: Plan) -> dict:
         "comm_cutoff": num.comm_cutoff,
         "dt": num.dt,
         "initial_ramps": ramps,
-        "moving_walls": [{"group": name, "velocity": list(v)} for name, v in walls
-                         if any(x != 0.0 for x in v)],
+        "moving_walls": moving,
+        "moving_wall_group": "wall" if len(moving) == len(walls) else
+                             (moving[0]["group"] if moving else None),
         "bodies": _bodies(plan, btypes),
         "n_body_particles": sum(b.n_particles for b in geo.bodies),
         "contact": _contact(plan, btypes),

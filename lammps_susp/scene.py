@@ -410,9 +410,6 @@ def _read_run(t: _Table) -> RunSettings:
     if particles is not None and particles > end_time:
         t.fail(f"[run] particles_interval = {particles!r}: must not exceed end_time = "
                f"{end_time!r}")
-    if particles is not None and interval is not None and particles < interval * (1 - 1e-9):
-        t.fail(f"[run] particles_interval = {particles!r}: must be at least output_interval = "
-               f"{interval!r} (the particle fields are computed at outputs)")
     restart = t.real("restart_interval", "simulated time between restart files, s",
                      required=False)
     t.finish()

@@ -85,12 +85,11 @@ def test_particle_dump_interval_is_a_whole_number_of_outputs():
     data["run"]["output_interval"] = 0.005
     num = prepare(scene_from_dict(data)).numerics
     assert num.particles_every == 5 * num.output_every
-    data["run"]["particles_interval"] = 0.004
-    with pytest.raises(SceneError, match=r"particles_interval = 0.004: must be at least "
-                                         r"output_interval = 0.005"):
-        scene_from_dict(data, source="s.toml")
-    # with the default output interval (end_time / 20 = 0.005 s) the plan refuses it
-    data = modified("run.particles_interval", 0.004)
-    with pytest.raises(SceneError, match=r"particles_interval = 0.004: shorter than the "
-                                         r"output interval, 0.005 s"):
-        prepare(scene_from_dict(data, source="s.toml"))
+    # shorter than a given output interval, or than the default one (end_time / 20)
+    for given in (True, False):
+        data = modified("run.particles_interval", 0.004)
+        if given:
+            data["run"]["output_interval"] = 0.005
+        with pytest.raises(SceneError, match=r"^s.toml: \[run\] particles_interval = 0.004: "
+                                             r"shorter than the output interval, 0.005 s"):
+            prepare(scene_from_dict(data, source="s.toml"))

@@ -51,14 +51,15 @@ def test_single_phase_input_has_only_what_it_needs():
     for absent in ("molecule", "rigid", "repulsion", "atom_style      bond", "gravity",
                    "hybrid"):
         assert absent not in text
-    assert "move linear 0.01 0.0 0.0 units box" in text
+    assert "velocity        wall_top set 0.01 0.0 0.0 units box" in text
+    assert "fix             wall_motion wall nve/noforce" in text
 
 
 def test_walls_at_rest_get_no_motion_fix_and_body_force_is_passed_twice():
     data = modified("walls.speed", 0.0)
     data["body_force"] = {"acceleration": [0.08, 0.0, 0.0]}
     text = render_input(prepare(scene_from_dict(data)))
-    assert "move linear" not in text
+    assert "nve/noforce" not in text and "velocity        wall" not in text
     assert "gravity 0.08 0.0 0.0" in text  # the Adami term of the pair style
     assert "fix             body_force fluid gravity 0.08 vector 1.0 0.0 0.0" in text
 
@@ -78,3 +79,14 @@ def test_rendered_input_runs_unchanged_with_lmp(tmp_path, clean_env):
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
     assert (tmp_path / "particles.lammpstrj").stat().st_size > 0
     assert (tmp_path / "profile.lammps").stat().st_size > 0
+
+
+def test_one_moving_wall_alone_is_moved():
+    data = modified("walls.speed", ...)
+    data["walls"] = {"top": [0.01, 0.0, 0.0], "bottom": [0.0, 0.0, 0.0]}
+    text = render_input(prepare(scene_from_dict(data)))
+    assert "fix             wall_motion wall_top nve/noforce" in text
+    assert "velocity        wall_bottom" not in text
+    # a resumed run takes the walls' velocity from the restart file
+    resumed = render_input(prepare(scene_from_dict(data)), resume=True)
+    assert "velocity        wall_top" not in resumed and "wall_top nve/noforce" in resumed
