@@ -155,8 +155,9 @@ def test_spheroid_in_a_wider_box_turns_within_5_percent_of_eq_28(tmp_path):
     """The same spheroid in a box twice as wide (48 x 32 dx, 46 000 particles), 8 s: two half
     periods; the second, after the start transient, within 5 % of eq. 28 (seen: +4.2 %; the
     first +5.8 %), and the mean rotation (rate fit) within 3 % of gamma_dot/2 (seen 0.982).
-    About 13 minutes on 2 cores: the box needed to leave the periodic images' slowing out of
-    the comparison does not fit in CI (README, Accuracy of discretised bodies)."""
+    About 10 minutes on 2 cores (9.6 measured): the box needed to leave the periodic images'
+    slowing out of the comparison does not fit in CI (README, Accuracy of discretised
+    bodies)."""
     out = tmp_path / "out"
     run(spheroid_scene(48, 32, 8.0), out, np=2, progress=False)
     result = analysis.jeffery(out)
