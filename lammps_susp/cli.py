@@ -7,6 +7,7 @@ arguments, output folder), 130 interrupted by Ctrl-C. Errors are one line, never
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -290,7 +291,14 @@ def main(argv: list[str] | None = None) -> int:
                "analyze": _cmd_analyze, "check": _cmd_check, "plot": _cmd_plot,
                "study": _cmd_study}[args.command]
     try:
-        return handler(args)
+        status = handler(args)
+        sys.stdout.flush()  # a reader gone away (| head) shows here, not at exit
+        return status
+    except BrokenPipeError:
+        # nobody reads the output any more: stop without a traceback (Python's advice:
+        # point stdout at devnull so that the flush at exit does not fail again)
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
     except (SceneError, OutputExistsError) as err:
         print(f"lammps-susp: error: {err}", file=sys.stderr)
         return 2

@@ -2,10 +2,11 @@
 
 import copy
 import json
+import subprocess
 
 import pytest
 
-from conftest import run_cli
+from conftest import cli_command, run_cli
 from lammps_susp import SceneError, run, scene_from_dict
 from lammps_susp.check import assess
 from lammps_susp.plan import prepare
@@ -70,3 +71,14 @@ def test_thin_bodies_are_warned_about_and_contact_limits_the_time_step():
     assert not any("body 2 (sphere) is" in w and "particles across" in w
                    for w in report.warnings)
     assert "contact (0.2 sqrt(M/k))" in plan.numerics.dt_limits
+
+
+def test_a_reader_that_stops_early_gets_no_traceback():
+    """lammps-susp check | head: the pipe closes before the report is written; the command
+    stops with status 1 and nothing on stderr (it printed a BrokenPipeError traceback)."""
+    proc = subprocess.Popen(cli_command() + ["check"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    proc.stdout.close()    # long before the child has imported lammps_susp
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 1, err
+    assert err == ""
