@@ -11,8 +11,13 @@ over gamma_dot/2; lambda: the strain's share, and the r_e it belongs to) and the
     python benchmarks/jeffery_accuracy.py --resolution 40 --end-time 8
     python benchmarks/jeffery_accuracy.py --p0-factor 0 --box-scale 2
     python benchmarks/jeffery_accuracy.py --viscosity-scale 2.3 --ly-scale 2 --end-time 8
+    python benchmarks/jeffery_accuracy.py --box-scale 2 --sound-speed-scale 0.5 --end-time 8
+    python benchmarks/jeffery_accuracy.py --box-scale 2 --sound-speed-scale 0.5 --phi0 -0.8
 
-Resolution = lattice spacings across H (30: a = 4.5 dx, b = 3 dx).
+Resolution = lattice spacings across H (30: a = 4.5 dx, b = 3 dx). `--box-scale 2
+--sound-speed-scale 0.5 --end-time 8` is the slow test's run (tests/test_validation_bodies.py,
+6 minutes here); the start angle --phi0 decides which lattice
+sites the body takes, and the script prints their second moments' aspect ratios.
 """
 
 from __future__ import annotations
@@ -32,6 +37,7 @@ sys.path.insert(0, str(HERE))
 import couette_speed as cs  # noqa: E402  (machine())
 
 from lammps_susp import analysis, run, scene_from_dict, theory  # noqa: E402
+from lammps_susp.geometry import build_geometry  # noqa: E402
 from lammps_susp.numerics import sound_speed  # noqa: E402
 
 HEIGHT, A, B, LX, LY = 0.015, 2.25e-3, 1.5e-3, 0.012, 0.008
@@ -41,11 +47,12 @@ SHEAR, NU, RHO = 2.0, 2.67e-5, 1000.0
 def spheroid_scene(resolution: int, box_scale: float, height_scale: float,
                    p0_factor: float | None, end_time: float, *, lx_scale: float | None = None,
                    ly_scale: float | None = None, viscosity_scale: float = 1.0,
-                   sound_speed_scale: float = 1.0) -> dict:
+                   sound_speed_scale: float = 1.0, phi0: float = -0.4) -> dict:
     """The scene; p0 = p0_factor rho0 c^2 with c the sound speed lammps-susp derives for it
     (times sound_speed_scale), or lammps-susp's default p0 when p0_factor is None.
     lx_scale, ly_scale: the box along x (flow), y (vorticity) times this, instead of
-    box_scale; viscosity_scale: nu times this (Re_p divided by it)."""
+    box_scale; viscosity_scale: nu times this (Re_p divided by it); phi0: the axis's start
+    angle (rad), which decides which lattice sites the body takes."""
     h = HEIGHT * height_scale
     dx = HEIGHT / resolution
     # whole lattice spacings across the box, the centre on a lattice-cell corner
@@ -61,7 +68,7 @@ def spheroid_scene(resolution: int, box_scale: float, height_scale: float,
         # bodies and profiles every 0.02 s; the particle dump (not read) at start and end
         "run": {"end_time": end_time, "output_interval": 0.02, "particles_interval": end_time},
         "bodies": [{"shape": "spheroid", "a": A, "b": B, "center": [lx / 2, ly / 2, h / 2],
-                    "theta": math.pi / 2, "phi": -0.4}],
+                    "theta": math.pi / 2, "phi": phi0}],
     }
     c = sound_speed(scene_from_dict(data))[0] * sound_speed_scale
     if sound_speed_scale != 1.0:
@@ -89,6 +96,19 @@ def plane_shear(out: Path, height: float, shear: float, start: float) -> tuple[f
     return slope_layer / shear, slope_outer / shear
 
 
+def sampled_aspect_ratios(scene, phi0: float) -> tuple[float, float]:
+    """Aspect ratios of the lattice body from its second moments, each particle's cell counted
+    (a spheroid's are a^2/5 and b^2/5): the axis against the equatorial direction in the
+    flow-gradient plane, and against the vorticity direction y."""
+    dx = scene.domain.spacing
+    x = build_geometry(scene).bodies[0].unwrapped
+    x = x - x.mean(axis=0)
+    axis = np.array([math.sin(phi0), 0.0, math.cos(phi0)])
+    across = np.array([math.cos(phi0), 0.0, -math.sin(phi0)])
+    moment = [np.mean((x @ e) ** 2) + dx * dx / 12 for e in (axis, across, np.eye(3)[1])]
+    return math.sqrt(moment[0] / moment[1]), math.sqrt(moment[0] / moment[2])
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--resolution", type=int, default=30, help="lattice spacings across H")
@@ -106,6 +126,8 @@ def main(argv=None) -> int:
     parser.add_argument("--p0-factor", type=float, default=0.01,
                         help="p0 = factor rho0 c^2 (default 0.01, as in the test; "
                              "lammps-susp's own default is 0.05)")
+    parser.add_argument("--phi0", type=float, default=-0.4,
+                        help="start angle of the axis, rad (default -0.4, as in the test)")
     parser.add_argument("--end-time", type=float, default=4.4, help="s (4.4: one half period)")
     parser.add_argument("--np", type=int, default=2, help="MPI ranks")
     parser.add_argument("--out", type=Path, default=None, help="keep the run in this folder")
@@ -115,7 +137,8 @@ def main(argv=None) -> int:
     data = spheroid_scene(args.resolution, args.box_scale, args.height_scale,
                           args.p0_factor, args.end_time, lx_scale=args.lx_scale,
                           ly_scale=args.ly_scale, viscosity_scale=args.viscosity_scale,
-                          sound_speed_scale=args.sound_speed_scale)
+                          sound_speed_scale=args.sound_speed_scale, phi0=args.phi0)
+    in_plane, along_y = sampled_aspect_ratios(scene_from_dict(data), args.phi0)
     with tempfile.TemporaryDirectory() as tmp:
         out = args.out or Path(tmp) / "out"
         start = time.perf_counter()
@@ -132,6 +155,9 @@ def main(argv=None) -> int:
           f"{data['domain']['height'] * 1e3:.2f} mm, p0 = {s['background_pressure']:.4g} Pa, "
           f"c = {s['sound_speed']:.4g} m/s, Re_p = {SHEAR * A * A / (NU * args.viscosity_scale):.3g}, "
           f"{s['n_steps']} steps")
+    print(f"start angle {args.phi0:+.3f} rad: the lattice body's second moments give r_e = "
+          f"{in_plane:.3f} in the flow-gradient plane, {along_y:.3f} against y (spheroid: "
+          f"{A / B:.3f})")
     times = j["passage_times"]
     for k in range(len(times) - 1):
         print(f"half period {k + 1}: {times[k + 1] - times[k]:.4f} s, eq. 28 {half:.4f} s, "

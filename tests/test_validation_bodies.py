@@ -98,19 +98,22 @@ def test_heavy_body_settles_and_neutral_body_stays(tmp_path):
     assert abs(neutral_dz) < 0.02 * abs(heavy_dz), (neutral_dz, heavy_dz)
 
 
-def spheroid_scene(lx_dx, ly_dx, end_time):
+def spheroid_scene(lx_dx, ly_dx, end_time, sound_speed=None):
     """Prolate spheroid r_e = 1.5 (a = 4.5 dx, b = 3 dx, 180 particles) on the centre plane
     of a channel 30 dx high, lx_dx x ly_dx lattice spacings across (2a/H = 0.3), Re_p =
     gamma a^2/nu = 0.38, axis in the flow-gradient plane starting at phi = -0.4 rad; the axis
-    first passes phi = 0 at 0.3 s, then every half period (3.4 s by eq. 28). Background
-    pressure 0.01 rho0 c^2 (c = 0.15 m/s from the wall speed), the authors' choice: the
-    default 0.05 rho0 c^2 lengthens the half period by 2.6 points more (README, Accuracy of
-    discretised bodies)."""
+    first passes phi = 0 at 0.3 s, then every half period (3.4 s by eq. 28). Sound speed c
+    as given, or lammps-susp's own (0.15 m/s, from the wall speed); background pressure 0.01
+    rho0 c^2, the authors' choice: the default 0.05 rho0 c^2 lengthens the half period by 2.6
+    points more (README, Accuracy of discretised bodies)."""
     h = 30 * DX
     data = copy.deepcopy(BASE)
     data["domain"].update(lx=lx_dx * DX, ly=ly_dx * DX, height=h, resolution=30)
+    c = sound_speed or 0.15
     data["fluid"].update(viscosity=0.0267, initial_velocity="couette",
-                         background_pressure=0.01 * 1000.0 * 0.15**2)
+                         background_pressure=0.01 * 1000.0 * c**2)
+    if sound_speed:
+        data["fluid"]["sound_speed"] = sound_speed
     data["walls"] = {"speed": SHEAR * h / 2}
     # the body's state every 0.02 s; the particles (not used here) at the start and the end
     data["run"] = {"end_time": end_time, "output_interval": 0.02, "particles_interval": end_time}
@@ -153,13 +156,14 @@ def test_spheroid_half_period_within_5_percent_of_eq_28(spheroid):
 @pytest.mark.slow
 def test_spheroid_in_a_wider_box_turns_within_5_percent_of_eq_28(tmp_path):
     """The same spheroid in a box twice as wide (48 x 32 dx, 46 000 particles), 8 s: two half
-    periods; the second, after the start transient, within 5 % of eq. 28 (seen: +4.2 %; the
-    first +5.8 %), and the mean rotation (rate fit) within 3 % of gamma_dot/2 (seen 0.982).
-    About 10 minutes on 2 cores (9.6 measured): the box needed to leave the periodic images'
-    slowing out of the comparison does not fit in CI (README, Accuracy of discretised
-    bodies)."""
+    periods; the second, after the start transient, within 5 % of eq. 28 (seen: +3.8 %; the
+    first +4.9 %), and the mean rotation (rate fit) within 3 % of gamma_dot/2 (seen 0.988).
+    Sound speed halved, 0.075 m/s (five times the wall speed; p0 = 0.01 rho0 c^2 follows it),
+    which halves the steps: at equal p0 in Pa the period moves by 0.3 points between c and
+    c/2 (README, Accuracy of discretised bodies). 6.3 minutes on 2 cores: the box needed to
+    leave the periodic images' slowing out of the comparison does not fit in CI."""
     out = tmp_path / "out"
-    run(spheroid_scene(48, 32, 8.0), out, np=2, progress=False)
+    run(spheroid_scene(48, 32, 8.0, sound_speed=0.075), out, np=2, progress=False)
     result = analysis.jeffery(out)
     times = result["passage_times"]
     assert len(times) >= 3, times
