@@ -12,12 +12,14 @@ over gamma_dot/2; lambda: the strain's share, and the r_e it belongs to) and the
     python benchmarks/jeffery_accuracy.py --p0-factor 0 --box-scale 2
     python benchmarks/jeffery_accuracy.py --viscosity-scale 2.3 --ly-scale 2 --end-time 8
     python benchmarks/jeffery_accuracy.py --box-scale 2 --sound-speed-scale 0.5 --end-time 8
+    python benchmarks/jeffery_accuracy.py --lx-scale 1.6667 --ly-scale 2 --sound-speed-scale 0.5 \
+        --dt 0.0025 --end-time 7.6
     python benchmarks/jeffery_accuracy.py --box-scale 2 --sound-speed-scale 0.5 --phi0 -0.8
 
-Resolution = lattice spacings across H (30: a = 4.5 dx, b = 3 dx). `--box-scale 2
---sound-speed-scale 0.5 --end-time 8` is the slow test's run (tests/test_validation_bodies.py,
-6 minutes here); the start angle --phi0 decides which lattice
-sites the body takes, and the script prints their second moments' aspect ratios.
+Resolution = lattice spacings across H (30: a = 4.5 dx, b = 3 dx). The fifth example is the
+slow test's run (tests/test_validation_bodies.py, 6 minutes here), the sixth the CI test's (5
+minutes); the start angle --phi0 decides which lattice sites the body takes, and the script
+prints their second moments' aspect ratios.
 """
 
 from __future__ import annotations
@@ -47,12 +49,14 @@ SHEAR, NU, RHO = 2.0, 2.67e-5, 1000.0
 def spheroid_scene(resolution: int, box_scale: float, height_scale: float,
                    p0_factor: float | None, end_time: float, *, lx_scale: float | None = None,
                    ly_scale: float | None = None, viscosity_scale: float = 1.0,
-                   sound_speed_scale: float = 1.0, phi0: float = -0.4) -> dict:
+                   sound_speed_scale: float = 1.0, phi0: float = -0.4,
+                   dt: float | None = None) -> dict:
     """The scene; p0 = p0_factor rho0 c^2 with c the sound speed lammps-susp derives for it
     (times sound_speed_scale), or lammps-susp's default p0 when p0_factor is None.
     lx_scale, ly_scale: the box along x (flow), y (vorticity) times this, instead of
     box_scale; viscosity_scale: nu times this (Re_p divided by it); phi0: the axis's start
-    angle (rad), which decides which lattice sites the body takes."""
+    angle (rad), which decides which lattice sites the body takes; dt: the time step (s), or
+    lammps-susp's own."""
     h = HEIGHT * height_scale
     dx = HEIGHT / resolution
     # whole lattice spacings across the box, the centre on a lattice-cell corner
@@ -70,6 +74,8 @@ def spheroid_scene(resolution: int, box_scale: float, height_scale: float,
         "bodies": [{"shape": "spheroid", "a": A, "b": B, "center": [lx / 2, ly / 2, h / 2],
                     "theta": math.pi / 2, "phi": phi0}],
     }
+    if dt is not None:
+        data["run"]["dt"] = dt
     c = sound_speed(scene_from_dict(data))[0] * sound_speed_scale
     if sound_speed_scale != 1.0:
         fluid["sound_speed"] = c
@@ -128,6 +134,7 @@ def main(argv=None) -> int:
                              "lammps-susp's own default is 0.05)")
     parser.add_argument("--phi0", type=float, default=-0.4,
                         help="start angle of the axis, rad (default -0.4, as in the test)")
+    parser.add_argument("--dt", type=float, default=None, help="time step, s (default: lammps-susp's)")
     parser.add_argument("--end-time", type=float, default=4.4, help="s (4.4: one half period)")
     parser.add_argument("--np", type=int, default=2, help="MPI ranks")
     parser.add_argument("--out", type=Path, default=None, help="keep the run in this folder")
@@ -137,7 +144,8 @@ def main(argv=None) -> int:
     data = spheroid_scene(args.resolution, args.box_scale, args.height_scale,
                           args.p0_factor, args.end_time, lx_scale=args.lx_scale,
                           ly_scale=args.ly_scale, viscosity_scale=args.viscosity_scale,
-                          sound_speed_scale=args.sound_speed_scale, phi0=args.phi0)
+                          sound_speed_scale=args.sound_speed_scale, phi0=args.phi0,
+                          dt=args.dt)
     in_plane, along_y = sampled_aspect_ratios(scene_from_dict(data), args.phi0)
     with tempfile.TemporaryDirectory() as tmp:
         out = args.out or Path(tmp) / "out"

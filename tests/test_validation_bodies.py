@@ -1,7 +1,8 @@
 """Validation of rigid bodies against exact results (model.md, "Jeffery orbits").
 
-All at resolution 20 across H = 0.01 m (dx = 0.5 mm), walls at +-0.01 m/s (shear rate
-2 1/s), fluid started with the steady Couette profile, 2 MPI ranks.
+Single bodies (Einstein's viscosity at the end has its own settings): dx = 0.5 mm, shear rate
+2 1/s, resolution 20 across H = 0.01 m, walls at +-0.01 m/s (the spheroid: 30 across 15 mm,
++-0.015 m/s), fluid started with the steady Couette profile, 2 MPI ranks.
 """
 
 import copy
@@ -98,14 +99,15 @@ def test_heavy_body_settles_and_neutral_body_stays(tmp_path):
     assert abs(neutral_dz) < 0.02 * abs(heavy_dz), (neutral_dz, heavy_dz)
 
 
-def spheroid_scene(lx_dx, ly_dx, end_time, sound_speed=None):
+def spheroid_scene(lx_dx, ly_dx, end_time, sound_speed=None, dt=None):
     """Prolate spheroid r_e = 1.5 (a = 4.5 dx, b = 3 dx, 180 particles) on the centre plane
     of a channel 30 dx high, lx_dx x ly_dx lattice spacings across (2a/H = 0.3), Re_p =
     gamma a^2/nu = 0.38, axis in the flow-gradient plane starting at phi = -0.4 rad; the axis
     first passes phi = 0 at 0.3 s, then every half period (3.4 s by eq. 28). Sound speed c
     as given, or lammps-susp's own (0.15 m/s, from the wall speed); background pressure 0.01
     rho0 c^2, the authors' choice: the default 0.05 rho0 c^2 lengthens the half period by 2.6
-    points more (README, Accuracy of discretised bodies)."""
+    points more (README, Accuracy of discretised bodies). Time step dt as given, or
+    lammps-susp's own."""
     h = 30 * DX
     data = copy.deepcopy(BASE)
     data["domain"].update(lx=lx_dx * DX, ly=ly_dx * DX, height=h, resolution=30)
@@ -117,59 +119,70 @@ def spheroid_scene(lx_dx, ly_dx, end_time, sound_speed=None):
     data["walls"] = {"speed": SHEAR * h / 2}
     # the body's state every 0.02 s; the particles (not used here) at the start and the end
     data["run"] = {"end_time": end_time, "output_interval": 0.02, "particles_interval": end_time}
+    if dt:
+        data["run"]["dt"] = dt
     data["bodies"] = [{"shape": "spheroid", "a": 4.5 * DX, "b": 3 * DX,
                        "center": [lx_dx / 2 * DX, ly_dx / 2 * DX, h / 2],
                        "theta": math.pi / 2, "phi": -0.4}]
     return scene_from_dict(data)
 
 
+def _second_half_period_error(result) -> float:
+    """The second half period (the passages' second interval) against eq. 28."""
+    times = result["passage_times"]
+    assert len(times) >= 3, times
+    return (times[2] - times[1]) / (theory.jeffery_period(1.5, SHEAR) / 2) - 1.0
+
+
 @pytest.fixture(scope="module")
 def spheroid(tmp_path_factory):
-    """The spheroid in a box 24 x 16 dx across, 4.4 s: one half period."""
+    """The spheroid in a box 40 x 32 dx across (38 400 particles besides the walls), 7.5 s: two
+    half periods. Sound speed 0.075 m/s, half lammps-susp's own (five times the wall speed; p0 = 0.01 rho0
+    c^2 follows it), and dt = 2.5 ms (0.88 of eq. 26's acoustic limit; the default takes 0.8):
+    the steps of a box this size fit in CI (5 minutes here). Neither changes the period: at
+    equal p0 in Pa it moves by 0.3 points between c and c/2, and by 1e-5 when dt is halved
+    (README, Accuracy of discretised bodies)."""
     out = tmp_path_factory.mktemp("spheroid") / "out"
-    run(spheroid_scene(24, 16, 4.4), out, np=2, progress=False)
+    run(spheroid_scene(40, 32, 7.5, sound_speed=0.075, dt=0.0025), out, np=2, progress=False)
     return analysis.jeffery(out), analysis.body_trajectory(out)
 
 
 def test_spheroid_turns_in_its_jeffery_orbit(spheroid):
     """Regression guard for the orbit: the axis stays in the flow-gradient plane, turns the
-    right way, and the half period is within 10 % of eq. 28 (seen: +7.1 %, see next test)."""
+    right way all along, and the period (the two half periods) is within 10 % of eq. 28
+    (seen: +4.5 %)."""
     result, traj = spheroid
-    assert result["n_half_periods"] == 1
+    assert result["n_half_periods"] == 2
     assert np.allclose(traj.theta, math.pi / 2, atol=1e-6)
     assert abs(result["period_rel_error"]) < 0.10
     phi = analysis.unwrapped_angle(traj.phi)
     assert np.all(np.diff(phi) > 0)  # dphi/dt > 0 all along (eq. 27)
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError,
-                   reason="known: the discretised spheroid (3 particles across its half "
-                          "minor axis) turns in a half period 7.1 % longer than eq. 28 (11.8 % "
-                          "at 2, 7.3 % at 4 particles): its rate fits eq. 27 of r_e = 1.62 and "
-                          "turns 3 % slow on average (see the README, Bodies: accuracy of "
-                          "discretised bodies)")
 def test_spheroid_half_period_within_5_percent_of_eq_28(spheroid):
+    """Resolution 30 (a = 4.5 dx, b = 3 dx), Re_p 0.38, box 40 x 32 x 30 dx. The second half
+    period, after the start transient, within 5 % of eq. 28 (seen: +4.3 %; the first half
+    period +4.8 %), and the mean rotation (rate fit) within 3 % of gamma_dot/2 (seen 0.984).
+    What is left is the discretised body's strain coefficient (lambda 0.44 against eq. 27's
+    0.385; it converges at first order with the resolution) and the periodic images; which
+    lattice sites the body takes moves a half period by about 1 point (README)."""
     result, _ = spheroid
-    assert abs(result["period_rel_error"]) <= 0.05, result["period_rel_error"]
+    error = _second_half_period_error(result)
+    assert abs(error) <= 0.05, error
+    assert abs(result["rate_fit"]["mean_rate_ratio"] - 1.0) <= 0.03, result["rate_fit"]
 
 
 @pytest.mark.slow
 def test_spheroid_in_a_wider_box_turns_within_5_percent_of_eq_28(tmp_path):
-    """The same spheroid in a box twice as wide (48 x 32 dx, 46 000 particles), 8 s: two half
-    periods; the second, after the start transient, within 5 % of eq. 28 (seen: +3.8 %; the
-    first +4.9 %), and the mean rotation (rate fit) within 3 % of gamma_dot/2 (seen 0.988).
-    Sound speed halved, 0.075 m/s (five times the wall speed; p0 = 0.01 rho0 c^2 follows it),
-    which halves the steps: at equal p0 in Pa the period moves by 0.3 points between c and
-    c/2 (README, Accuracy of discretised bodies). 6.3 minutes on 2 cores: the box needed to
-    leave the periodic images' slowing out of the comparison does not fit in CI."""
+    """The CI test's spheroid in a box 48 x 32 dx across (46 000 particles), 8 s, the
+    default dt: the periodic images along the flow further off, the second half period
+    closer to eq. 28 (seen: +3.8 % against +4.3 %; the first +4.9 %), the mean rotation
+    within 3 % (seen 0.988). 6.3 minutes here."""
     out = tmp_path / "out"
     run(spheroid_scene(48, 32, 8.0, sound_speed=0.075), out, np=2, progress=False)
     result = analysis.jeffery(out)
-    times = result["passage_times"]
-    assert len(times) >= 3, times
-    second = times[2] - times[1]
-    half = theory.jeffery_period(1.5, SHEAR) / 2
-    assert abs(second / half - 1.0) <= 0.05, (second, half)
+    error = _second_half_period_error(result)
+    assert abs(error) <= 0.05, error
     assert abs(result["rate_fit"]["mean_rate_ratio"] - 1.0) <= 0.03, result["rate_fit"]
 
 
