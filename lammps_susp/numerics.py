@@ -13,12 +13,12 @@ Defaults, each with its reason (model.md; Morris et al. 1997; the authors' HOOMD
   ``delta rho0 c^2``, so pressure stays positive, and at least the hydrostatic head
   ``rho0 |g_z| H``. In single-phase flow p0 up to ``0.25 rho0 c^2`` changes nothing
   measurable (model.md); around bodies it costs accuracy (the test spheroid's Jeffery half
-  period at resolution 30 in a box 24 x 16 dx: +6.4 % at p0 = 0, +7.1 % at ``0.01 rho0
-  c^2``, the authors' default, +9.7 % at ``0.05``, +13.1 % at ``0.2``), but at ``0.01``
-  examples/jeffery-c-quick.toml stops at t = 42 s with the fluid's density 10 % off
+  period at resolution 30 in a box 12 x 8 mm, 24 x 16 dx: +6.4 % at p0 = 0, +7.1 % at
+  ``0.01 rho0 c^2``, the authors' default, +9.7 % at ``0.05``, +13.1 % at ``0.2``), but at
+  ``0.01`` examples/jeffery-c-quick.toml stops at t = 42 s with the fluid's density 10 % off
   (density monitor), which it does not at ``0.05``: the default keeps the margin, scenes
-  that need the accuracy set it (README,
-  "Accuracy of discretised bodies"; benchmarks/jeffery_accuracy.py);
+  that need the accuracy set it (README, "Accuracy of discretised bodies";
+  benchmarks/jeffery_accuracy.py);
 * time step ``dt = 0.8 min(0.25 h/c, h^2 rho0/(8 mu), sqrt(h/(16 |g|)))`` (eq. 26, h = R/2)
   with a safety factor 0.8: the full viscous limit is unstable when the viscous term sees an
   extrapolated velocity (model.md), 0.8 of it is stable and converged; with contact between

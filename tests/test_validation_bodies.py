@@ -136,14 +136,15 @@ def _second_half_period_error(result) -> float:
 
 @pytest.fixture(scope="module")
 def spheroid(tmp_path_factory):
-    """The spheroid in a box 40 x 32 dx across (38 400 particles besides the walls), 7.5 s: two
-    half periods. Sound speed 0.075 m/s, half lammps-susp's own (five times the wall speed; p0 = 0.01 rho0
-    c^2 follows it), and dt = 2.5 ms (0.88 of eq. 26's acoustic limit; the default takes 0.8):
-    the steps of a box this size fit in CI (5 minutes here). Neither changes the period: at
-    equal p0 in Pa it moves by 0.3 points between c and c/2, and by 1e-5 when dt is halved
-    (README, Accuracy of discretised bodies)."""
+    """The spheroid in a box 40 x 32 dx across (38 400 particles besides the walls), 7.6 s: two
+    half periods (the third passage at 7.41 s). Sound speed 0.075 m/s, half lammps-susp's own
+    (five times the wall speed), and dt = 2.5 ms (0.88 of eq. 26's acoustic limit; the
+    default takes 0.8): the steps of a box this size fit in CI (5 minutes here). dt does not
+    move the period (half of it: the same to 1e-5), c hardly (0.3 points between c and c/2 at
+    equal p0 in Pa); p0 = 0.01 rho0 c^2 follows c and so is 4 times smaller in Pa, which
+    shortens the period as a smaller p0 does (README, Accuracy of discretised bodies)."""
     out = tmp_path_factory.mktemp("spheroid") / "out"
-    run(spheroid_scene(40, 32, 7.5, sound_speed=0.075, dt=0.0025), out, np=2, progress=False)
+    run(spheroid_scene(40, 32, 7.6, sound_speed=0.075, dt=0.0025), out, np=2, progress=False)
     return analysis.jeffery(out), analysis.body_trajectory(out)
 
 
