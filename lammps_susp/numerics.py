@@ -202,16 +202,21 @@ def choose_numerics(scene: Scene, geometry: Geometry) -> Numerics:
     output_every = max(1, math.ceil(interval / dt_wanted * (1.0 - 1e-12)))
     dt = interval / output_every
     n_steps = max(1, math.ceil(run.end_time / dt * (1.0 - 1e-12)))
+
+    def whole_outputs(seconds: float) -> int:
+        """An interval [s] as the nearest whole number (>= 1) of outputs."""
+        return max(1, round(seconds / (output_every * dt)))
+
     if run.particles_interval is not None:
         if run.particles_interval < interval * (1.0 - 1e-9):
             raise SceneError(f"{scene.source}: [run] particles_interval = "
                              f"{run.particles_interval!r}: shorter than the output interval, "
                              f"{interval:.4g} s (the particle fields are computed at outputs)")
-        particles_outputs = max(1, round(run.particles_interval / (output_every * dt)))
+        particles_outputs = whole_outputs(run.particles_interval)
     else:
         particles_outputs = 1
     if run.restart_interval is not None:
-        restart_outputs = max(1, round(run.restart_interval / (output_every * dt)))
+        restart_outputs = whole_outputs(run.restart_interval)
     else:
         restart_outputs = max(1, math.ceil(n_steps / output_every / DEFAULT_RESTARTS))
     skin = neighbour_skin(reference_velocity(scene) * dt / geometry.spacing) * geometry.spacing
