@@ -46,9 +46,11 @@ def machine() -> str:
                 break
     except OSError:
         pass
-    return (f"{cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}, "
-            f"Python {platform.python_version()}, LAMMPS wheel {_env.lammps_wheel_version()}, "
-            f"lammps-susp {lammps_susp.__version__}")
+    return (
+        f"{cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}, "
+        f"Python {platform.python_version()}, LAMMPS wheel {_env.lammps_wheel_version()}, "
+        f"lammps-susp {lammps_susp.__version__}"
+    )
 
 
 def lmp_command(ranks: int) -> list[str]:
@@ -64,9 +66,13 @@ def parse_log(text: str) -> dict:
         raise RuntimeError("no 'Loop time' line in the LAMMPS output:\n" + text[-3000:])
     seconds, procs, steps, atoms = loops[-1]
     neighs = NEIGHS.findall(text)
-    return {"seconds": float(seconds), "steps": int(steps), "atoms": int(atoms),
-            "neighs": float(neighs[-1]) if neighs else float("nan"),
-            "rate": int(steps) * int(atoms) / float(seconds)}
+    return {
+        "seconds": float(seconds),
+        "steps": int(steps),
+        "atoms": int(atoms),
+        "neighs": float(neighs[-1]) if neighs else float("nan"),
+        "rate": int(steps) * int(atoms) / float(seconds),
+    }
 
 
 def run_lmp(cmd: list[str], workdir: Path) -> dict:
@@ -83,8 +89,9 @@ def run_lmp(cmd: list[str], workdir: Path) -> dict:
     result["rss_mb"] = usage.ru_maxrss / 1024.0
     mem = MEMORY.findall(text)
     result["lammps_mb"] = float(mem[-1][1]) if mem else float("nan")
-    result["shares"] = {name: float(row.split("|")[-1].strip() or 0.0)
-                        for name, row in SECTION.findall(text)}
+    result["shares"] = {
+        name: float(row.split("|")[-1].strip() or 0.0) for name, row in SECTION.findall(text)
+    }
     return result
 
 
@@ -93,11 +100,23 @@ def omp_args(threads: int) -> list[str]:
 
 
 def builtin(ranks: int, size: int, steps: int, workdir: Path, threads: int = 0) -> dict:
-    variables = {"L": size, "H": size, "R": 0, "vest": 0, "wallmode": "sph", "nrun": steps,
-                 "thermo": steps}
+    variables = {
+        "L": size,
+        "H": size,
+        "R": 0,
+        "vest": 0,
+        "wallmode": "sph",
+        "nrun": steps,
+        "thermo": steps,
+    }
     args = [x for k, v in variables.items() for x in ("-var", k, str(v))]
-    return run_lmp(lmp_command(ranks) + ["-in", str(HERE / "in.couette-builtin"), "-nocite",
-                                         "-log", "none"] + args + omp_args(threads), workdir)
+    return run_lmp(
+        lmp_command(ranks)
+        + ["-in", str(HERE / "in.couette-builtin"), "-nocite", "-log", "none"]
+        + args
+        + omp_args(threads),
+        workdir,
+    )
 
 
 def couette_scene(size: int, steps: int, skin: float | None = None) -> str:
@@ -106,26 +125,36 @@ def couette_scene(size: int, steps: int, skin: float | None = None) -> str:
     u = 0.05 * c  # U/c = 0.05, U dt/dx = 0.005 as in in.couette-builtin
     height = size * dx
     nu = u * height / 3.0  # Re = U H / nu = 3 as in the built-in (0.5 * 30 / 5)
-    scene = scene_from_dict({
-        "scene": {"name": "bench"},
-        "domain": {"lx": size * dx, "ly": size * dx, "height": height, "resolution": size},
-        "fluid": {"density": 1000.0, "viscosity": 1000.0 * nu, "sound_speed": c,
-                  "initial_velocity": "couette"},
-        "walls": {"speed": u},
-        "run": {"end_time": steps * dt, "dt": dt, "output_interval": steps * dt},
-    })
+    scene = scene_from_dict(
+        {
+            "scene": {"name": "bench"},
+            "domain": {"lx": size * dx, "ly": size * dx, "height": height, "resolution": size},
+            "fluid": {
+                "density": 1000.0,
+                "viscosity": 1000.0 * nu,
+                "sound_speed": c,
+                "initial_velocity": "couette",
+            },
+            "walls": {"speed": u},
+            "run": {"end_time": steps * dt, "dt": dt, "output_interval": steps * dt},
+        }
+    )
     text = render_input(prepare(scene))
     if skin is not None:
-        text = re.sub(r"^neighbor\s+\S+ bin", f"neighbor        {skin * dx!r} bin", text,
-                      flags=re.M)
+        text = re.sub(
+            r"^neighbor\s+\S+ bin", f"neighbor        {skin * dx!r} bin", text, flags=re.M
+        )
     return text
 
 
-def ours(ranks: int, size: int, steps: int, workdir: Path, threads: int = 0,
-         skin: float | None = None) -> dict:
+def ours(
+    ranks: int, size: int, steps: int, workdir: Path, threads: int = 0, skin: float | None = None
+) -> dict:
     (workdir / "in.ours").write_text(couette_scene(size, steps, skin))
-    return run_lmp(lmp_command(ranks) + ["-in", "in.ours", "-nocite", "-log", "none"]
-                   + omp_args(threads), workdir)
+    return run_lmp(
+        lmp_command(ranks) + ["-in", "in.ours", "-nocite", "-log", "none"] + omp_args(threads),
+        workdir,
+    )
 
 
 def main(argv=None) -> int:
@@ -137,19 +166,24 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
 
     print(f"machine: {machine()}")
-    print(f"Couette channel {args.size}^3 lattice sites, {args.steps} steps, best of "
-          f"{args.repeat}\n")
+    print(
+        f"Couette channel {args.size}^3 lattice sites, {args.steps} steps, best of {args.repeat}\n"
+    )
     print(f"{'ranks':>5} {'style':<22} {'atoms':>7} {'neigh/atom':>10} {'M atom-steps/s':>15}")
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
         for ranks in args.ranks:
             results = {}
             for name, fn in (("sph/taitwater/morris", builtin), ("sph/adami", ours)):
-                best = max((fn(ranks, args.size, args.steps, work) for _ in range(args.repeat)),
-                           key=lambda r: r["rate"])
+                best = max(
+                    (fn(ranks, args.size, args.steps, work) for _ in range(args.repeat)),
+                    key=lambda r: r["rate"],
+                )
                 results[name] = best
-                print(f"{ranks:>5} {name:<22} {best['atoms']:>7} {best['neighs']:>10.1f} "
-                      f"{best['rate'] / 1e6:>15.3f}")
+                print(
+                    f"{ranks:>5} {name:<22} {best['atoms']:>7} {best['neighs']:>10.1f} "
+                    f"{best['rate'] / 1e6:>15.3f}"
+                )
             ratio = results["sph/adami"]["rate"] / results["sph/taitwater/morris"]["rate"]
             print(f"{ranks:>5} {'ratio adami/builtin':<22} {'':>7} {'':>10} {ratio:>15.2f}")
     return 0

@@ -55,6 +55,7 @@ TARGET_RATE = 1e8  # atom-steps/s at 1M particles, single phase (the issue's goa
 
 # ---------------------------------------------------------------- here: the bundle
 
+
 def bundle(args) -> int:
     sys.path.insert(0, str(ROOT))
     from lammps_susp.lammps_build import find_build
@@ -76,24 +77,45 @@ def bundle(args) -> int:
     with tarfile.open(BUNDLE / ARCHIVE, "w:xz", preset=9) as tar:
         for name, path in members.items():
             tar.add(path.resolve(), arcname=name)
-        tar.add(b.python_dir / "lammps", arcname="python/lammps",
-                filter=lambda t: None if "__pycache__" in t.name or t.name.endswith(".so")
-                else t)
+        tar.add(
+            b.python_dir / "lammps",
+            arcname="python/lammps",
+            filter=lambda t: None if "__pycache__" in t.name or t.name.endswith(".so") else t,
+        )
         data = json.dumps(record, indent=2).encode()
         info = tarfile.TarInfo("build.json")
         info.size = len(data)
         import io
 
         tar.addfile(info, io.BytesIO(data))
-    subprocess.run([sys.executable, "-m", "pip", "download", "--no-deps", "--only-binary=:all:",
-                    "--python-version", "3.12", "--implementation", "cp", "--platform",
-                    "manylinux_2_28_x86_64", "-d", str(BUNDLE), MPICH], check=True,
-                   capture_output=True)
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "download",
+            "--no-deps",
+            "--only-binary=:all:",
+            "--python-version",
+            "3.12",
+            "--implementation",
+            "cp",
+            "--platform",
+            "manylinux_2_28_x86_64",
+            "-d",
+            str(BUNDLE),
+            MPICH,
+        ],
+        check=True,
+        capture_output=True,
+    )
     total = sum(p.stat().st_size for p in BUNDLE.iterdir())
     for p in sorted(BUNDLE.iterdir()):
         print(f"{p.name}: {p.stat().st_size / 2**20:.1f} MiB")
-    print(f"total {total / 2**20:.1f} MiB (limit 64 MiB per call with the repository); "
-          f"carry it with the device call: carry=['.gpu']")
+    print(
+        f"total {total / 2**20:.1f} MiB (limit 64 MiB per call with the repository); "
+        f"carry it with the device call: carry=['.gpu']"
+    )
     return 0 if total < 60 * 2**20 else 1
 
 
@@ -108,6 +130,7 @@ def _cudart() -> Path | None:
 
 # ---------------------------------------------------------------- there: setting up
 
+
 def _unpack(bundle_dir: Path, dest: Path) -> Path:
     """The build from the bundle in dest, its build.json pointing there."""
     with tarfile.open(bundle_dir / ARCHIVE) as tar:
@@ -116,10 +139,13 @@ def _unpack(bundle_dir: Path, dest: Path) -> Path:
     shutil.copy2(lib, dest / "python" / "lammps" / "liblammps.so")
     (dest / "build" / "liblammps.so").symlink_to("liblammps.so.0")
     record = json.loads((dest / "build.json").read_text())
-    record.update(folder=str(dest), lmp=str(dest / "build" / "lmp"),
-                  library=str(dest / "python" / "lammps" / "liblammps.so"),
-                  python_dir=str(dest / "python"), plugin=str(dest / "plugin" /
-                                                              "suspkkplugin.so"))
+    record.update(
+        folder=str(dest),
+        lmp=str(dest / "build" / "lmp"),
+        library=str(dest / "python" / "lammps" / "liblammps.so"),
+        python_dir=str(dest / "python"),
+        plugin=str(dest / "plugin" / "suspkkplugin.so"),
+    )
     (dest / "build.json").write_text(json.dumps(record, indent=2))
     return dest
 
@@ -127,42 +153,71 @@ def _unpack(bundle_dir: Path, dest: Path) -> Path:
 def _venv_with_mpich(bundle_dir: Path, where: Path) -> Path:
     """A virtual environment on the machine's own Python packages with the carried mpich
     wheel installed (its libmpi and mpirun in the layout lammps_susp._env expects)."""
-    subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(where)],
-                   check=True)
+    subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(where)], check=True)
     wheels = sorted(bundle_dir.glob("mpich-*.whl"))
     py = where / "bin" / "python"
-    subprocess.run([str(py), "-m", "pip", "install", "-q", "--no-index", "--no-deps",
-                    "--no-compile", *map(str, wheels)], check=True)
+    subprocess.run(
+        [
+            str(py),
+            "-m",
+            "pip",
+            "install",
+            "-q",
+            "--no-index",
+            "--no-deps",
+            "--no-compile",
+            *map(str, wheels),
+        ],
+        check=True,
+    )
     return py
 
 
 # ---------------------------------------------------------------- the cases
 
+
 def machine() -> dict:
     cpu = "unknown CPU"
     try:
-        cpu = next(line.split(":", 1)[1].strip() for line in
-                   Path("/proc/cpuinfo").read_text().splitlines() if line.startswith("model name"))
+        cpu = next(
+            line.split(":", 1)[1].strip()
+            for line in Path("/proc/cpuinfo").read_text().splitlines()
+            if line.startswith("model name")
+        )
     except (OSError, StopIteration):
         pass
     gpu = None
     if shutil.which("nvidia-smi"):
-        out = subprocess.run(["nvidia-smi", "--query-gpu=name,memory.total,driver_version",
-                              "--format=csv,noheader"], capture_output=True, text=True)
+        out = subprocess.run(
+            ["nvidia-smi", "--query-gpu=name,memory.total,driver_version", "--format=csv,noheader"],
+            capture_output=True,
+            text=True,
+        )
         gpu = out.stdout.strip() or None
-    return {"cpu": cpu, "cores": os.cpu_count(), "gpu": gpu, "system": platform.platform(),
-            "date": time.strftime("%Y-%m-%d")}
+    return {
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "gpu": gpu,
+        "system": platform.platform(),
+        "date": time.strftime("%Y-%m-%d"),
+    }
 
 
 def couette_scene(across: int, scale: float) -> dict:
     n = max(8, round(across * scale ** (1 / 3)))
     h = 0.01
-    return {"scene": {"name": f"couette-{n}"},
-            "domain": {"lx": h, "ly": h, "height": h, "resolution": n},
-            "fluid": {"density": 1000.0, "viscosity": 0.1, "sound_speed": 0.1,
-                      "initial_velocity": "couette"},
-            "walls": {"speed": 0.01},
-            "run": {"end_time": 1.0, "output_interval": 1.0}}
+    return {
+        "scene": {"name": f"couette-{n}"},
+        "domain": {"lx": h, "ly": h, "height": h, "resolution": n},
+        "fluid": {
+            "density": 1000.0,
+            "viscosity": 0.1,
+            "sound_speed": 0.1,
+            "initial_velocity": "couette",
+        },
+        "walls": {"speed": 0.01},
+        "run": {"end_time": 1.0, "output_interval": 1.0},
+    }
 
 
 def spheres_scene(scale: float) -> dict:
@@ -171,9 +226,15 @@ def spheres_scene(scale: float) -> dict:
     data = couette_scene(100, scale)
     data["scene"]["name"] = "spheres"
     h, r = 0.01, 0.0015
-    data["bodies"] = [{"shape": "sphere", "radius": r, "center": c} for c in
-                      ([0.25 * h, 0.25 * h, 0.3 * h], [0.75 * h, 0.75 * h, 0.3 * h],
-                       [0.25 * h, 0.75 * h, 0.7 * h], [0.75 * h, 0.25 * h, 0.7 * h])]
+    data["bodies"] = [
+        {"shape": "sphere", "radius": r, "center": c}
+        for c in (
+            [0.25 * h, 0.25 * h, 0.3 * h],
+            [0.75 * h, 0.75 * h, 0.3 * h],
+            [0.25 * h, 0.75 * h, 0.7 * h],
+            [0.75 * h, 0.25 * h, 0.7 * h],
+        )
+    ]
     return data
 
 
@@ -184,8 +245,11 @@ def _input(data: dict, warmup: int, steps: int, kokkos: bool) -> tuple[str, int]
 
     plan = prepare(scene_from_dict(data))
     text = render_input(plan, include_run=False, kokkos=kokkos)
-    keep = [ln for ln in text.splitlines()
-            if not ln.startswith(("dump            particles", "dump_modify     particles"))]
+    keep = [
+        ln
+        for ln in text.splitlines()
+        if not ln.startswith(("dump            particles", "dump_modify     particles"))
+    ]
     keep += [f"run {warmup}", f"run {steps}"]
     return "\n".join(keep) + "\n", plan.geometry.n_particles
 
@@ -193,28 +257,47 @@ def _input(data: dict, warmup: int, steps: int, kokkos: bool) -> tuple[str, int]
 def _lmp(build, input_text: str, args: list[str], ranks: int, env: dict, timeout: float) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         (Path(tmp) / "in.lmp").write_text(input_text)
-        cmd = [str(build["lmp"]), "-in", "in.lmp", "-var", "out", tmp, "-nocite", "-log",
-               "log.lammps"] + args
+        cmd = [
+            str(build["lmp"]),
+            "-in",
+            "in.lmp",
+            "-var",
+            "out",
+            tmp,
+            "-nocite",
+            "-log",
+            "log.lammps",
+        ] + args
         if ranks > 1:
             cmd = [env["MPIRUN"], "-np", str(ranks)] + cmd
         t0 = time.perf_counter()
-        proc = subprocess.run(cmd, cwd=tmp, env=env, capture_output=True, text=True,
-                              timeout=timeout)
+        proc = subprocess.run(
+            cmd, cwd=tmp, env=env, capture_output=True, text=True, timeout=timeout
+        )
         wall = time.perf_counter() - t0
         text = proc.stdout + proc.stderr
         loops = LOOP.findall(text)
         if proc.returncode != 0 or not loops:
             raise RuntimeError(f"lmp failed ({proc.returncode}): {text[-2500:]}")
         seconds, procs, steps, atoms = loops[-1]
-        return {"loop_s": float(seconds), "steps": int(steps), "atoms": int(atoms),
-                "ranks": int(procs), "wall_s": wall,
-                "rate": int(steps) * int(atoms) / float(seconds),
-                "breakdown": _breakdown(text)}
+        return {
+            "loop_s": float(seconds),
+            "steps": int(steps),
+            "atoms": int(atoms),
+            "ranks": int(procs),
+            "wall_s": wall,
+            "rate": int(steps) * int(atoms) / float(seconds),
+            "breakdown": _breakdown(text),
+        }
 
 
 def _breakdown(text: str) -> dict:
-    rows = re.findall(r"^(Pair|Bond|Neigh|Comm|Output|Modify|Other)\s*\|[^|]*\|[^|]*\|[^|]*\|"
-                      r"[^|]*\|\s*([\d.]+)", text, re.M)
+    rows = re.findall(
+        r"^(Pair|Bond|Neigh|Comm|Output|Modify|Other)\s*\|[^|]*\|[^|]*\|[^|]*\|"
+        r"[^|]*\|\s*([\d.]+)",
+        text,
+        re.M,
+    )
     return {name: float(pct) for name, pct in rows}
 
 
@@ -226,22 +309,32 @@ def run_cases(args) -> int:
     build = json.loads((Path(args.build) / "build.json").read_text())
     gpu = build["backend"] == "cuda"
     lib = _env.mpi_library()
-    env = dict(os.environ, LAMMPS_PLUGIN_PATH=str(Path(build["plugin"]).parent),
-               OMP_PROC_BIND=os.environ.get("OMP_PROC_BIND", "false"),
-               MPIRUN=str(_env.mpirun() or "mpirun"))
+    env = dict(
+        os.environ,
+        LAMMPS_PLUGIN_PATH=str(Path(build["plugin"]).parent),
+        OMP_PROC_BIND=os.environ.get("OMP_PROC_BIND", "false"),
+        MPIRUN=str(_env.mpirun() or "mpirun"),
+    )
     carried = Path(build["folder"]) / "lib"  # the bundle's CUDA runtime, when carried
     env["LD_LIBRARY_PATH"] = os.pathsep.join(
-        p for p in [str(Path(build["lmp"]).parent), str(lib.parent) if lib else "",
-                    os.environ.get("LD_LIBRARY_PATH", ""),
-                    str(carried) if carried.is_dir() else ""] if p)
+        p
+        for p in [
+            str(Path(build["lmp"]).parent),
+            str(lib.parent) if lib else "",
+            os.environ.get("LD_LIBRARY_PATH", ""),
+            str(carried) if carried.is_dir() else "",
+        ]
+        if p
+    )
     threads = 1 if gpu else args.threads
     kk_args = kokkos_arguments(build["backend"], threads, 1)
     cpu_ranks = args.cpu_ranks or os.cpu_count() or 1
     start = time.perf_counter()
-    results = {"machine": machine(), "build": {k: build.get(k) for k in
-                                                ("backend", "arch", "lammps_version",
-                                                 "kokkos_devices")},
-               "cases": {}}
+    results = {
+        "machine": machine(),
+        "build": {k: build.get(k) for k in ("backend", "arch", "lammps_version", "kokkos_devices")},
+        "cases": {},
+    }
 
     def left() -> float:
         return args.budget - (time.perf_counter() - start)
@@ -261,15 +354,22 @@ def run_cases(args) -> int:
             return
         r["particles"] = n
         results["cases"][name] = r
-        print(f"{name}: {n} particles, {r['steps']} steps, {r['loop_s']:.2f} s, "
-              f"{r['rate']:.3g} atom-steps/s ({r['ranks']} rank(s)); {r['breakdown']}",
-              flush=True)
+        print(
+            f"{name}: {n} particles, {r['steps']} steps, {r['loop_s']:.2f} s, "
+            f"{r['rate']:.3g} atom-steps/s ({r['ranks']} rank(s)); {r['breakdown']}",
+            flush=True,
+        )
 
     s = args.scale
     case("couette-1M", couette_scene(100, s), args.steps, kokkos=True)
     case("couette-4M", couette_scene(158, s), args.steps, kokkos=True)
-    case("couette-1M-cpu", couette_scene(100, s), max(5, args.steps // 10), kokkos=False,
-         ranks=cpu_ranks)
+    case(
+        "couette-1M-cpu",
+        couette_scene(100, s),
+        max(5, args.steps // 10),
+        kokkos=False,
+        ranks=cpu_ranks,
+    )
     case("spheres-1M", spheres_scene(s), args.steps, kokkos=True)
     if args.jeffery:
         try:
@@ -298,19 +398,30 @@ def jeffery_case(args, build, results, left) -> None:
     if estimate > left() - 30:
         results["cases"]["jeffery-c"] = {
             "skipped": f"needs about {estimate:.0f} s ({work:.3g} atom-steps at the bodies' "
-                       f"rate), {left():.0f} s left"}
+            f"rate), {left():.0f} s left"
+        }
         print(f"jeffery-c: skipped, {results['cases']['jeffery-c']['skipped']}", flush=True)
         return
     out = Path(tempfile.mkdtemp()) / "jeffery-c"
     t0 = time.perf_counter()
-    r = run(scene, out, progress=False, kokkos=build["folder"],
-            gpus=1 if build["backend"] == "cuda" else None)
+    r = run(
+        scene,
+        out,
+        progress=False,
+        kokkos=build["folder"],
+        gpus=1 if build["backend"] == "cuda" else None,
+    )
     a = analysis.jeffery(out)
     results["cases"]["jeffery-c"] = {
-        "wall_s": time.perf_counter() - t0, "rate": r.summary["atom_steps_per_s"],
-        "steps": r.summary["n_steps"], "particles": plan.geometry.n_particles,
-        "period_measured": a["period_measured"], "period_analytic": a["period_analytic"],
-        "period_rel_error": a["period_rel_error"], "n_half_periods": a["n_half_periods"]}
+        "wall_s": time.perf_counter() - t0,
+        "rate": r.summary["atom_steps_per_s"],
+        "steps": r.summary["n_steps"],
+        "particles": plan.geometry.n_particles,
+        "period_measured": a["period_measured"],
+        "period_analytic": a["period_analytic"],
+        "period_rel_error": a["period_rel_error"],
+        "n_half_periods": a["n_half_periods"],
+    }
     print(f"jeffery-c: {results['cases']['jeffery-c']}", flush=True)
 
 
@@ -319,26 +430,41 @@ def _report(results: dict, out: Path) -> None:
     (out / "gpu.json").write_text(json.dumps(results, indent=2))
     c = results["cases"]
     m = results["machine"]
-    lines = [f"machine: {m['gpu'] or 'no GPU'}; {m['cpu']}, {m['cores']} cores; {m['date']}",
-             f"build: {results['build']}", "",
-             "| case | particles | steps | loop time (s) | atom-steps/s | ranks |",
-             "|---|---|---|---|---|---|"]
+    lines = [
+        f"machine: {m['gpu'] or 'no GPU'}; {m['cpu']}, {m['cores']} cores; {m['date']}",
+        f"build: {results['build']}",
+        "",
+        "| case | particles | steps | loop time (s) | atom-steps/s | ranks |",
+        "|---|---|---|---|---|---|",
+    ]
     for name, r in c.items():
         if "rate" in r and "loop_s" in r:
-            lines.append(f"| {name} | {r['particles']} | {r['steps']} | {r['loop_s']:.2f} | "
-                         f"{r['rate']:.3g} | {r['ranks']} |")
+            lines.append(
+                f"| {name} | {r['particles']} | {r['steps']} | {r['loop_s']:.2f} | "
+                f"{r['rate']:.3g} | {r['ranks']} |"
+            )
         else:
             lines.append(f"| {name} | {r} | | | | |")
-    base, cpu, bodies = c.get("couette-1M", {}), c.get("couette-1M-cpu", {}), c.get("spheres-1M", {})
+    base, cpu, bodies = (
+        c.get("couette-1M", {}),
+        c.get("couette-1M-cpu", {}),
+        c.get("spheres-1M", {}),
+    )
     if "rate" in base:
         lines.append("")
-        lines.append(f"single phase at 1M: {base['rate']:.3g} atom-steps/s, goal {TARGET_RATE:.0e}: "
-                     f"{'met' if base['rate'] >= TARGET_RATE else 'not met'}")
+        lines.append(
+            f"single phase at 1M: {base['rate']:.3g} atom-steps/s, goal {TARGET_RATE:.0e}: "
+            f"{'met' if base['rate'] >= TARGET_RATE else 'not met'}"
+        )
         if "rate" in cpu:
-            lines.append(f"GPU / CPU styles on {cpu['ranks']} ranks: {base['rate'] / cpu['rate']:.3g}x")
+            lines.append(
+                f"GPU / CPU styles on {cpu['ranks']} ranks: {base['rate'] / cpu['rate']:.3g}x"
+            )
         if "rate" in bodies:
-            lines.append(f"with four bodies: {bodies['rate']:.3g} atom-steps/s = "
-                         f"{bodies['rate'] / base['rate']:.2f} of single phase (goal 0.5)")
+            lines.append(
+                f"with four bodies: {bodies['rate']:.3g} atom-steps/s = "
+                f"{bodies['rate'] / base['rate']:.2f} of single phase (goal 0.5)"
+            )
     text = "\n".join(lines)
     (out / "gpu.md").write_text(text + "\n")
     print(text)
@@ -356,10 +482,15 @@ def main(argv=None) -> int:
     r.add_argument("--budget", type=float, default=480.0, help="seconds for all cases")
     r.add_argument("--steps", type=int, default=200, help="timed steps per GPU case")
     r.add_argument("--warmup", type=int, default=20, help="steps before the timed ones")
-    r.add_argument("--scale", type=float, default=1.0,
-                   help="particle counts times this (a check on a small machine)")
-    r.add_argument("--cpu-ranks", type=int, default=0, help="MPI ranks of the CPU case "
-                   "(default: every core)")
+    r.add_argument(
+        "--scale",
+        type=float,
+        default=1.0,
+        help="particle counts times this (a check on a small machine)",
+    )
+    r.add_argument(
+        "--cpu-ranks", type=int, default=0, help="MPI ranks of the CPU case (default: every core)"
+    )
     r.add_argument("--threads", type=int, default=1, help="host threads of an OpenMP build")
     r.add_argument("--jeffery", action="store_true", help="also case (c), within the budget")
     args = p.parse_args(argv)
@@ -372,7 +503,7 @@ def main(argv=None) -> int:
         py = _venv_with_mpich(Path(args.bundle), dest / "venv")
         rest = [a for a in (argv or sys.argv[1:])]
         i = rest.index("--bundle")
-        rest[i:i + 2] = ["--build", str(dest)]
+        rest[i : i + 2] = ["--build", str(dest)]
         path = os.pathsep.join(p for p in [str(ROOT), os.environ.get("PYTHONPATH", "")] if p)
         return subprocess.call([str(py), __file__] + rest, env=dict(os.environ, PYTHONPATH=path))
     if not args.build:

@@ -55,8 +55,12 @@ def best(fn, repeat: int):
 def part_speed(work: Path, size: int, steps: int, repeat: int) -> None:
     print(f"## 1. Couette {size}^3 lattice sites, {steps} steps, best of {repeat}\n")
     print(f"{'cores':<16} {'style':<34} {'atoms':>7} {'neigh/atom':>10} {'M atom-steps/s':>15}")
-    cases = [("1 rank", {"ranks": 1}), ("2 ranks", {"ranks": 2}),
-             ("1 rank 1 thread", {"threads": 1}), ("1 rank 2 threads", {"threads": 2})]
+    cases = [
+        ("1 rank", {"ranks": 1}),
+        ("2 ranks", {"ranks": 2}),
+        ("1 rank 1 thread", {"threads": 1}),
+        ("1 rank 2 threads", {"threads": 2}),
+    ]
     rates, runs, refs = {}, {}, {}
     for label, kw in cases:
         ranks, threads = kw.get("ranks", 1), kw.get("threads", 0)
@@ -64,22 +68,32 @@ def part_speed(work: Path, size: int, steps: int, repeat: int) -> None:
         own = best(lambda: cs.ours(ranks, size, steps, work, threads), repeat)
         name = "sph/adami" + ("/omp" if kw.get("threads") else "")
         for style, r in (("sph/taitwater/morris", ref), (name, own)):
-            print(f"{label:<16} {style:<34} {r['atoms']:>7} {r['neighs']:>10.1f} "
-                  f"{r['rate'] / 1e6:>15.3f}")
-        print(f"{label:<16} {'ratio ours/built-in':<34} {'':>7} {'':>10} "
-              f"{own['rate'] / ref['rate']:>15.2f}")
+            print(
+                f"{label:<16} {style:<34} {r['atoms']:>7} {r['neighs']:>10.1f} "
+                f"{r['rate'] / 1e6:>15.3f}"
+            )
+        print(
+            f"{label:<16} {'ratio ours/built-in':<34} {'':>7} {'':>10} "
+            f"{own['rate'] / ref['rate']:>15.2f}"
+        )
         rates[label], runs[label], refs[label] = own["rate"], own, ref
     for ranks, label in ((1, "1 rank"), (2, "2 ranks")):
         same_skin = best(lambda: cs.ours(ranks, size, steps, work, skin=0.3), repeat)
-        print(f"{label:<16} {'sph/adami, skin 0.3 dx (built-in)':<34} {same_skin['atoms']:>7} "
-              f"{same_skin['neighs']:>10.1f} {same_skin['rate'] / 1e6:>15.3f}")
-        print(f"{label:<16} {'ratio at equal list entries':<34} {'':>7} {'':>10} "
-              f"{same_skin['rate'] / refs[label]['rate']:>15.2f}")
+        print(
+            f"{label:<16} {'sph/adami, skin 0.3 dx (built-in)':<34} {same_skin['atoms']:>7} "
+            f"{same_skin['neighs']:>10.1f} {same_skin['rate'] / 1e6:>15.3f}"
+        )
+        print(
+            f"{label:<16} {'ratio at equal list entries':<34} {'':>7} {'':>10} "
+            f"{same_skin['rate'] / refs[label]['rate']:>15.2f}"
+        )
 
     one, two = runs["1 rank 1 thread"], runs["1 rank 2 threads"]
-    print(f"\n2 threads / 1 thread (sph/adami/omp): "
-          f"{rates['1 rank 2 threads'] / rates['1 rank 1 thread']:.2f} for the run, "
-          f"{pair_seconds(one) / pair_seconds(two):.2f} for the pair style (LAMMPS's Pair time)\n")
+    print(
+        f"\n2 threads / 1 thread (sph/adami/omp): "
+        f"{rates['1 rank 2 threads'] / rates['1 rank 1 thread']:.2f} for the run, "
+        f"{pair_seconds(one) / pair_seconds(two):.2f} for the pair style (LAMMPS's Pair time)\n"
+    )
 
 
 def section_seconds(r: dict, name: str) -> float:
@@ -100,8 +114,10 @@ def part_threads(work: Path, size: int, steps: int, pairs: int) -> None:
     """2 threads against 1, from pairs of runs made one right after the other: the load of a
     shared machine changes over minutes, so the two runs of a pair see about the same; the
     median and range of the pairs' ratios are printed."""
-    print(f"## 1b. sph/adami/omp, 2 threads against 1: {pairs} pairs of runs one after the "
-          f"other ({size}^3, {steps} steps)\n")
+    print(
+        f"## 1b. sph/adami/omp, 2 threads against 1: {pairs} pairs of runs one after the "
+        f"other ({size}^3, {steps} steps)\n"
+    )
     ratios = {"the run": [], "the run without its final dump": [], "the pair style": []}
     seconds = {1: [], 2: []}
     for _ in range(pairs):
@@ -111,23 +127,32 @@ def part_threads(work: Path, size: int, steps: int, pairs: int) -> None:
         seconds[2].append(two["seconds"])
         ratios["the run"].append(one["seconds"] / two["seconds"])
         ratios["the run without its final dump"].append(
-            seconds_without_output(one) / seconds_without_output(two))
+            seconds_without_output(one) / seconds_without_output(two)
+        )
         ratios["the pair style"].append(pair_seconds(one) / pair_seconds(two))
-        print(f"pair: 1 thread {one['seconds']:.2f} s, 2 threads {two['seconds']:.2f} s, "
-              f"ratio {ratios['the run'][-1]:.3f}")
+        print(
+            f"pair: 1 thread {one['seconds']:.2f} s, 2 threads {two['seconds']:.2f} s, "
+            f"ratio {ratios['the run'][-1]:.3f}"
+        )
     print()
     for name, values in ratios.items():
-        print(f"2 threads / 1 thread, {name:<32} median {statistics.median(values):.2f} "
-              f"(range {min(values):.2f}-{max(values):.2f})")
-    print(f"(the final dump of all atoms is serial output, the same in both runs of a pair; "
-          f"the fastest 1-thread run over the fastest 2-thread run: "
-          f"{min(seconds[1]) / min(seconds[2]):.2f})\n")
+        print(
+            f"2 threads / 1 thread, {name:<32} median {statistics.median(values):.2f} "
+            f"(range {min(values):.2f}-{max(values):.2f})"
+        )
+    print(
+        f"(the final dump of all atoms is serial output, the same in both runs of a pair; "
+        f"the fastest 1-thread run over the fastest 2-thread run: "
+        f"{min(seconds[1]) / min(seconds[2]):.2f})\n"
+    )
 
 
 def part_scaling(work: Path, sizes: list[int], budget: float) -> None:
     print("## 2. Cost per atom-step and memory against size (sph/adami, 1 rank)\n")
-    print(f"{'lattice':>8} {'atoms':>8} {'steps':>6} {'us/atom-step':>13} {'rel. to 2nd':>11} "
-          f"{'peak RSS MB':>12} {'LAMMPS MB':>10}")
+    print(
+        f"{'lattice':>8} {'atoms':>8} {'steps':>6} {'us/atom-step':>13} {'rel. to 2nd':>11} "
+        f"{'peak RSS MB':>12} {'LAMMPS MB':>10}"
+    )
     rows = []
     for size in sizes:
         atoms = size * size * (size + 8)
@@ -137,14 +162,18 @@ def part_scaling(work: Path, sizes: list[int], budget: float) -> None:
     ref = 1e6 / rows[1][1]["rate"] if len(rows) > 1 else 1e6 / rows[0][1]["rate"]
     for size, r, steps in rows:
         cost = 1e6 / r["rate"]
-        print(f"{size:>6}^3 {r['atoms']:>8} {steps:>6} {cost:>13.3f} {cost / ref:>11.2f} "
-              f"{r['rss_mb']:>12.1f} {r['lammps_mb']:>10.1f}")
+        print(
+            f"{size:>6}^3 {r['atoms']:>8} {steps:>6} {cost:>13.3f} {cost / ref:>11.2f} "
+            f"{r['rss_mb']:>12.1f} {r['lammps_mb']:>10.1f}"
+        )
     r0, r1 = rows[0][1], rows[-1][1]
     slope = (r1["rss_mb"] - r0["rss_mb"]) * 1024 * 1024 / (r1["atoms"] - r0["atoms"])
     own = r1["lammps_mb"] * 1024 * 1024 / r1["atoms"]
-    print(f"\nmemory per particle: {slope:.0f} B (growth of the peak resident set from "
-          f"{r0['atoms']} to {r1['atoms']} atoms); {own:.0f} B (LAMMPS's count at "
-          f"{r1['atoms']} atoms, ghosts included)\n")
+    print(
+        f"\nmemory per particle: {slope:.0f} B (growth of the peak resident set from "
+        f"{r0['atoms']} to {r1['atoms']} atoms); {own:.0f} B (LAMMPS's count at "
+        f"{r1['atoms']} atoms, ghosts included)\n"
+    )
 
 
 def suspension_input(resolution: int, bodies: int, steps: int) -> str:
@@ -159,32 +188,44 @@ def suspension_input(resolution: int, bodies: int, steps: int) -> str:
 
 
 def part_bodies(work: Path, resolution: int, steps: int) -> None:
-    print(f"## 3. Four-sphere suspension (paper Table 2) at resolution {resolution}, "
-          f"{steps} steps, 1 rank\n")
+    print(
+        f"## 3. Four-sphere suspension (paper Table 2) at resolution {resolution}, "
+        f"{steps} steps, 1 rank\n"
+    )
     names = ("Pair", "Neigh", "Comm", "Modify", "Output", "Other")
-    print(f"{'bodies':>6} {'atoms':>8} {'us/atom-step':>13} {'no output':>10} {'vs 0':>6} "
-          + " ".join(f"{n + ' %':>8}" for n in names))
+    print(
+        f"{'bodies':>6} {'atoms':>8} {'us/atom-step':>13} {'no output':>10} {'vs 0':>6} "
+        + " ".join(f"{n + ' %':>8}" for n in names)
+    )
     base = None
     for n in (0, 1, 4):
         (work / "in.susp").write_text(suspension_input(resolution, n, steps))
-        r = cs.run_lmp(cs.lmp_command(1) + ["-in", "in.susp", "-nocite", "-log", "none",
-                                              "-var", "out", str(work)], work)
+        r = cs.run_lmp(
+            cs.lmp_command(1)
+            + ["-in", "in.susp", "-nocite", "-log", "none", "-var", "out", str(work)],
+            work,
+        )
         cost = 1e6 / r["rate"]
         # the one dump at the end is the same for all three: compared without it
         bare = 1e6 * seconds_without_output(r) / (r["steps"] * r["atoms"])
         base = base or bare
-        print(f"{n:>6} {r['atoms']:>8} {cost:>13.3f} {bare:>10.3f} {bare / base:>6.2f} "
-              + " ".join(f"{r['shares'].get(k, 0.0):>8.1f}" for k in names))
-    print("\n('no output': without the Output share, the final dump of all atoms; 'vs 0' compares"
-          " that;\n Modify holds fix rigid/small, the wall motion and the output averages)\n")
+        print(
+            f"{n:>6} {r['atoms']:>8} {cost:>13.3f} {bare:>10.3f} {bare / base:>6.2f} "
+            + " ".join(f"{r['shares'].get(k, 0.0):>8.1f}" for k in names)
+        )
+    print(
+        "\n('no output': without the Output share, the final dump of all atoms; 'vs 0' compares"
+        " that;\n Modify holds fix rigid/small, the wall motion and the output averages)\n"
+    )
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small sizes, a smoke test")
     parser.add_argument("--repeat", type=int, default=2, help="best of N in part 1")
-    parser.add_argument("--pairs", type=int, default=5,
-                        help="pairs of 1- and 2-thread runs in part 1b")
+    parser.add_argument(
+        "--pairs", type=int, default=5, help="pairs of 1- and 2-thread runs in part 1b"
+    )
     args = parser.parse_args(argv)
     print(f"machine: {cs.machine()}\n")
     with tempfile.TemporaryDirectory() as tmp:

@@ -30,8 +30,7 @@ _LAZY = {
     "analysis": ("analysis", None),
 }
 
-__all__ = ["SceneError", "OutputExistsError", "LammpsRunError", "SetupError", "SuspError",
-           *_LAZY]
+__all__ = ["SceneError", "OutputExistsError", "LammpsRunError", "SetupError", "SuspError", *_LAZY]
 
 
 def __getattr__(name):

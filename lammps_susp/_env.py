@@ -17,6 +17,7 @@ from functools import lru_cache
 from importlib import metadata
 from pathlib import Path
 
+
 def _plugin_file() -> Path:
     """The compiled plugin: beside this package (an installed copy), else the installed
     distribution's when this package is a source checkout imported from its root (Python
@@ -46,8 +47,10 @@ def _plugin_file() -> Path:
 PLUGIN_FILE = _plugin_file()
 PLUGIN_DIR = PLUGIN_FILE.parent
 #: what to do when the plugin is missing
-PLUGIN_ADVICE = ("install lammps-susp with 'pip install .' in its checkout (or, to develop it, "
-                 "the editable install of docs/development.md)")
+PLUGIN_ADVICE = (
+    "install lammps-susp with 'pip install .' in its checkout (or, to develop it, "
+    "the editable install of docs/development.md)"
+)
 
 
 def plugin_dir() -> str:
@@ -99,8 +102,9 @@ def mpi_include_dir() -> Path | None:
 _prepared: str | None = None
 
 
-def prepare(kokkos_python: str | Path | None = None, kokkos_plugin: str | Path | None = None
-            ) -> None:
+def prepare(
+    kokkos_python: str | Path | None = None, kokkos_plugin: str | Path | None = None
+) -> None:
     """Load the MPI library globally and put the plugin folder on LAMMPS_PLUGIN_PATH.
 
     Without arguments: the PyPI wheel's LAMMPS and this package's plugin. With a KOKKOS build
@@ -129,8 +133,7 @@ def prepare(kokkos_python: str | Path | None = None, kokkos_plugin: str | Path |
         if "lammps" in sys.modules:
             raise RuntimeError("the wheel's lammps module is already imported in this process")
         sys.path.insert(0, str(kokkos_python))
-        os.environ["LAMMPS_PLUGIN_PATH"] = str(Path(kokkos_plugin).parent) if kokkos_plugin \
-            else ""
+        os.environ["LAMMPS_PLUGIN_PATH"] = str(Path(kokkos_plugin).parent) if kokkos_plugin else ""
     elif PLUGIN_FILE.exists():
         paths = [p for p in os.environ.get("LAMMPS_PLUGIN_PATH", "").split(":") if p]
         if str(PLUGIN_DIR) not in paths:
@@ -147,8 +150,10 @@ def python_module_command(module: str) -> list[str]:
     package that started it. The child gets the folder above this package first instead.
     """
     root = str(Path(__file__).resolve().parent.parent)
-    code = ("import runpy, sys; sys.path.insert(0, sys.argv.pop(1)); "
-            f"runpy.run_module({module!r}, run_name='__main__', alter_sys=True)")
+    code = (
+        "import runpy, sys; sys.path.insert(0, sys.argv.pop(1)); "
+        f"runpy.run_module({module!r}, run_name='__main__', alter_sys=True)"
+    )
     return [sys.executable, "-c", code, root]
 
 

@@ -36,20 +36,25 @@ def read_table(path: Path, columns) -> pd.DataFrame:
         raise DamagedOutputError(f"{shown(path)} cannot be read: {err.strerror}") from None
     missing = [c for c in columns if c not in df.columns]
     if missing:
-        raise DamagedOutputError(f"{shown(path)} is damaged: no column {', '.join(missing)} "
-                                 f"(columns: {', '.join(map(str, df.columns))})")
+        raise DamagedOutputError(
+            f"{shown(path)} is damaged: no column {', '.join(missing)} "
+            f"(columns: {', '.join(map(str, df.columns))})"
+        )
     if df.empty:
         raise DamagedOutputError(f"{shown(path)} holds no rows")
     for c in columns:
         if not pd.api.types.is_numeric_dtype(df[c]):
-            raise DamagedOutputError(f"{shown(path)} is damaged: column {c} holds values "
-                                     "that are not numbers")
+            raise DamagedOutputError(
+                f"{shown(path)} is damaged: column {c} holds values that are not numbers"
+            )
     incomplete = df[list(columns)].isna().any(axis=1) | ~np.isfinite(
-        df[list(columns)].to_numpy(dtype=float)).all(axis=1)
+        df[list(columns)].to_numpy(dtype=float)
+    ).all(axis=1)
     if incomplete.any():
         row = int(np.flatnonzero(incomplete.to_numpy())[0]) + 2  # the header is line 1
-        raise DamagedOutputError(f"{shown(path)} is damaged at line {row}: a value is missing "
-                                 "or not finite (truncated?)")
+        raise DamagedOutputError(
+            f"{shown(path)} is damaged at line {row}: a value is missing or not finite (truncated?)"
+        )
     return df
 
 
@@ -80,17 +85,23 @@ def particles(out: str | Path):
     out = Path(out)
     s = summary(out)
     dump = out / outputs.DUMP
-    extra = [c for c in _dump_columns(dump) if c in ("mol", "density", "pressure",
-                                                     "solid_fraction")]
+    extra = [
+        c for c in _dump_columns(dump) if c in ("mol", "density", "pressure", "solid_fraction")
+    ]
     with warnings.catch_warnings():  # the dump has no masses: set below, not guessed
         warnings.filterwarnings("ignore", message="Guessed all Masses")
         try:
-            u = mda.Universe(str(dump), format="LAMMPSDUMP",
-                             lammps_coordinate_convention="unscaled",
-                             additional_columns=extra, dt=s["dt"])
+            u = mda.Universe(
+                str(dump),
+                format="LAMMPSDUMP",
+                lammps_coordinate_convention="unscaled",
+                additional_columns=extra,
+                dt=s["dt"],
+            )
         except (ValueError, IndexError, KeyError, EOFError, OSError) as err:
-            raise DamagedOutputError(f"{shown(dump)} is damaged: {str(err).strip()[:120]}") \
-                from None
+            raise DamagedOutputError(
+                f"{shown(dump)} is damaged: {str(err).strip()[:120]}"
+            ) from None
     masses = np.full(len(u.atoms), s["mass"])
     for b in s.get("bodies", []):
         first = 1 + sum(x["n_particles"] for x in s["bodies"] if x["index"] < b["index"])
@@ -134,8 +145,9 @@ def channel_theory(z, t: float, s: dict):
 def channel_steady(z, s: dict):
     """The steady state the channel flow of a run tends to (Couette plus Poiseuille) [m/s]."""
     nu = s["viscosity"] / s["rest_density"]
-    u = theory.couette_steady(z, s["height"], s["wall_velocity"]["bottom"][0],
-                              s["wall_velocity"]["top"][0])
+    u = theory.couette_steady(
+        z, s["height"], s["wall_velocity"]["bottom"][0], s["wall_velocity"]["top"][0]
+    )
     g_x = s["body_force"][0]
     if g_x != 0.0:
         u = u + theory.poiseuille_steady(z, s["height"], nu, g_x)
@@ -247,8 +259,10 @@ def aspect_ratio(body: dict) -> float:
     """r_e = a/b of a spheroid (or of an ellipsoid with b = c)."""
     a, b, c = body["half_axes"]
     if body["shape"] not in ("spheroid", "ellipsoid") or not np.isclose(b, c):
-        raise SuspError(f"body {body['index']} ({body['shape']}) is not a spheroid: Jeffery's "
-                        "period needs one (a along the symmetry axis, b = c)")
+        raise SuspError(
+            f"body {body['index']} ({body['shape']}) is not a spheroid: Jeffery's "
+            "period needs one (a along the symmetry axis, b = c)"
+        )
     return a / b
 
 
@@ -289,7 +303,9 @@ def jeffery(out: str | Path, body: int = 1) -> dict:
         "body": body,
         "aspect_ratio": r_e,
         "shear_rate": shear_rate(s),
-        "reynolds_particle": gamma * max(info["half_axes"]) ** 2 * s["rest_density"]
+        "reynolds_particle": gamma
+        * max(info["half_axes"]) ** 2
+        * s["rest_density"]
         / s["viscosity"],
         "period_analytic": analytic,
         "n_half_periods": int(len(half)),
@@ -321,15 +337,19 @@ def rate_fit(t, phi, shear: float, start: float) -> dict | None:
     design = np.column_stack([np.ones(keep.sum()), np.cos(2.0 * phi[keep])])
     (mean, amplitude), *_ = np.linalg.lstsq(design, rate[keep], rcond=None)
     kappa, lam = mean / (0.5 * shear), amplitude / mean
-    fit = {"mean_rate_ratio": float(kappa), "strain_coefficient": float(lam),
-           "rate_aspect_ratio": None}
+    fit = {
+        "mean_rate_ratio": float(kappa),
+        "strain_coefficient": float(lam),
+        "rate_aspect_ratio": None,
+    }
     if -1.0 < lam < 1.0:
         fit["rate_aspect_ratio"] = theory.aspect_ratio_from_strain_coefficient(lam)
     return fit
 
 
-def surface_standoff(out: str | Path, body: int = 1, cone_deg: float = 20.0,
-                     start: float = 0.0) -> dict:
+def surface_standoff(
+    out: str | Path, body: int = 1, cone_deg: float = 20.0, start: float = 0.0
+) -> dict:
     """How far the fluid stands off a spheroid's surface, near its axis and near its equator.
 
     For each particle-dump frame at t >= ``start``, each fluid particle is taken into the
@@ -381,9 +401,13 @@ def surface_standoff(out: str | Path, body: int = 1, cone_deg: float = 20.0,
                 store.append(value)
             row.append(value)
         table.append(row)
-    return {"axis": float(np.mean(axis_d)) if axis_d else None,
-            "equator": float(np.mean(equator_d)) if equator_d else None,
-            "frames": len(table), "cone_deg": cone_deg, "frames_table": table}
+    return {
+        "axis": float(np.mean(axis_d)) if axis_d else None,
+        "equator": float(np.mean(equator_d)) if equator_d else None,
+        "frames": len(table),
+        "cone_deg": cone_deg,
+        "frames_table": table,
+    }
 
 
 def plot_jeffery(out: str | Path, body: int = 1, formats=("png",)) -> list[Path]:
@@ -417,5 +441,7 @@ def plot_jeffery(out: str | Path, body: int = 1, formats=("png",)) -> list[Path]
         grid = np.linspace(0.0, np.pi, 200)
         ax.plot(grid, theory.jeffery_rate(grid, r_e, gamma), "k-", label="Jeffery, eq. 27")
 
-    return [*save(angle, "t [s]", r"$\varphi$ [rad]", "jeffery_angle"),
-            *save(rate, r"$\varphi$ mod $\pi$ [rad]", r"d$\varphi$/dt [1/s]", "jeffery_rate")]
+    return [
+        *save(angle, "t [s]", r"$\varphi$ [rad]", "jeffery_angle"),
+        *save(rate, r"$\varphi$ mod $\pi$ [rad]", r"d$\varphi$/dt [1/s]", "jeffery_rate"),
+    ]

@@ -65,23 +65,34 @@ def placement(plan: Plan, backend: str) -> list[tuple[str, str]]:
     device = "the GPU" if backend == "cuda" else "the Kokkos OpenMP threads"
     bodies = bool(plan.geometry.bodies)
     rows = [
-        ("pair forces", f"sph/adami/kk{' and repulsion/exp/kk' if plan.numerics.contact else ''}"
-                        f" on {device}, every step"),
-        ("integration", f"fluid nve/kk, walls nve/noforce/kk"
-                        f"{', body force gravity/kk' if any(plan.scene.body_force) else ''} on "
-                        f"{device}, every step"),
+        (
+            "pair forces",
+            f"sph/adami/kk{' and repulsion/exp/kk' if plan.numerics.contact else ''}"
+            f" on {device}, every step",
+        ),
+        (
+            "integration",
+            f"fluid nve/kk, walls nve/noforce/kk"
+            f"{', body force gravity/kk' if any(plan.scene.body_force) else ''} on "
+            f"{device}, every step",
+        ),
         ("wall forces", f"summed on {device} every step (force/sum/kk, ave/time/kk)"),
-        ("outputs", f"every output step ({plan.numerics.output_every} steps): the atom data "
-                    "copied to the host for the fields, profile, thermo, monitors and dumps"),
+        (
+            "outputs",
+            f"every output step ({plan.numerics.output_every} steps): the atom data "
+            "copied to the host for the fields, profile, thermo, monitors and dumps",
+        ),
     ]
     if bodies:
-        where = ("on the host: fix rigid/small has no KOKKOS variant, so the positions, "
-                 "velocities and forces of all atoms go to the host and back every step"
-                 if backend == "cuda" else "on the host threads (fix rigid/small)")
+        where = (
+            "on the host: fix rigid/small has no KOKKOS variant, so the positions, "
+            "velocities and forces of all atoms go to the host and back every step"
+            if backend == "cuda"
+            else "on the host threads (fix rigid/small)"
+        )
         rows.append(("rigid bodies", where))
     if plan.numerics.transport_pressure > 0.0:
-        rows.append(("transport velocity",
-                     f"fix sph/adami/transport/kk on {device}, every step"))
+        rows.append(("transport velocity", f"fix sph/adami/transport/kk on {device}, every step"))
     return rows
 
 
@@ -93,32 +104,63 @@ def assess(plan: Plan, n_ranks: int = 1, kokkos: str | None = None) -> Report:
     dx = geo.spacing
     nu = num.viscosity / num.rest_density
     counts = geo.counts
-    rep.add("particles", f"{geo.n_particles} ({', '.join(f'{k} {v}' for k, v in counts.items())})",
-            "n_particles", geo.n_particles)
-    rep.add("lattice", f"dx = {dx:.4g} m, {scene.domain.resolution} across H, box "
-            f"{geo.nx} x {geo.ny} x {geo.n_layers_fluid} sites, kernel support {geo.support:.4g} m")
+    rep.add(
+        "particles",
+        f"{geo.n_particles} ({', '.join(f'{k} {v}' for k, v in counts.items())})",
+        "n_particles",
+        geo.n_particles,
+    )
+    rep.add(
+        "lattice",
+        f"dx = {dx:.4g} m, {scene.domain.resolution} across H, box "
+        f"{geo.nx} x {geo.ny} x {geo.n_layers_fluid} sites, kernel support {geo.support:.4g} m",
+    )
     limits = ", ".join(f"{k} {v:.4g} s" for k, v in num.dt_limits.items())
-    rep.add("time step", f"{num.dt:.4g} s, limited by the {num.dt_limited_by} term "
-            f"({limits})", "dt", num.dt)
+    rep.add(
+        "time step",
+        f"{num.dt:.4g} s, limited by the {num.dt_limited_by} term ({limits})",
+        "dt",
+        num.dt,
+    )
     rep.values["dt_limited_by"] = num.dt_limited_by
-    particles = ("" if num.particles_every == num.output_every else
-                 f", particle dump every {num.particles_every} steps "
-                 f"({num.particles_every * num.dt:.4g} s)")
-    rep.add("steps", f"{num.n_steps} to t = {num.end_time:.4g} s, output every "
-            f"{num.output_every} steps ({num.output_interval:.4g} s){particles}", "n_steps",
-            num.n_steps)
-    rep.add("sound speed", f"{num.sound_speed:.4g} m/s ({num.sound_speed_reason}), background "
-            f"pressure {num.background_pressure:.4g} Pa")
+    particles = (
+        ""
+        if num.particles_every == num.output_every
+        else f", particle dump every {num.particles_every} steps "
+        f"({num.particles_every * num.dt:.4g} s)"
+    )
+    rep.add(
+        "steps",
+        f"{num.n_steps} to t = {num.end_time:.4g} s, output every "
+        f"{num.output_every} steps ({num.output_interval:.4g} s){particles}",
+        "n_steps",
+        num.n_steps,
+    )
+    rep.add(
+        "sound speed",
+        f"{num.sound_speed:.4g} m/s ({num.sound_speed_reason}), background "
+        f"pressure {num.background_pressure:.4g} Pa",
+    )
     mach = num.mach
     rep.add("Mach number", f"{mach:.3g} (U = {num.reference_velocity:.4g} m/s)", "mach", mach)
 
     g = scene.body_force
     v_start = max((math.hypot(*bg.body.velocity) for bg in geo.bodies), default=0.0)
-    delta = max(max(num.reference_velocity**2, math.hypot(*g) * geo.height,
-                    nu * num.reference_velocity / geo.height) / num.sound_speed**2,
-                v_start / num.sound_speed)
-    rep.add("density variation", f"about {100 * delta:.3g} % (max(U^2, |g| H, nu U/H)/c^2, "
-            "v_start/c)", "density_variation", delta)
+    delta = max(
+        max(
+            num.reference_velocity**2,
+            math.hypot(*g) * geo.height,
+            nu * num.reference_velocity / geo.height,
+        )
+        / num.sound_speed**2,
+        v_start / num.sound_speed,
+    )
+    rep.add(
+        "density variation",
+        f"about {100 * delta:.3g} % (max(U^2, |g| H, nu U/H)/c^2, v_start/c)",
+        "density_variation",
+        delta,
+    )
 
     reynolds = num.reference_velocity * geo.height / nu
     rep.add("Reynolds number", f"{reynolds:.4g} (U H/nu)", "reynolds", reynolds)
@@ -128,13 +170,24 @@ def assess(plan: Plan, n_ranks: int = 1, kokkos: str | None = None) -> Report:
         b = bg.body
         across = 2.0 * min(b.half_axes) / dx
         re_p = shear * max(b.half_axes) ** 2 / nu
-        bodies.append({"index": b.index, "particles": bg.n_particles, "across": across,
-                       "reynolds_particle": re_p})
-        rep.add(f"body {b.index}", f"{b.shape}, {bg.n_particles} particles, {across:.3g} across "
-                f"its thinnest axis, Re_p = gamma_dot a^2/nu = {re_p:.3g}")
+        bodies.append(
+            {
+                "index": b.index,
+                "particles": bg.n_particles,
+                "across": across,
+                "reynolds_particle": re_p,
+            }
+        )
+        rep.add(
+            f"body {b.index}",
+            f"{b.shape}, {bg.n_particles} particles, {across:.3g} across "
+            f"its thinnest axis, Re_p = gamma_dot a^2/nu = {re_p:.3g}",
+        )
         if across < 3.0 * (1.0 - 1e-9):
-            rep.warnings.append(f"{b.label} is {across:.3g} particles across its thinnest axis: "
-                                "its hydrodynamic shape is poorly resolved (use 3 or more)")
+            rep.warnings.append(
+                f"{b.label} is {across:.3g} particles across its thinnest axis: "
+                "its hydrodynamic shape is poorly resolved (use 3 or more)"
+            )
     rep.values["bodies"] = bodies
 
     if kokkos:
@@ -144,42 +197,63 @@ def assess(plan: Plan, n_ranks: int = 1, kokkos: str | None = None) -> Report:
         rep.values["kokkos"] = {"backend": kokkos, **dict(rows)}
     rate = ATOM_STEPS_PER_S_PER_RANK * n_ranks
     seconds = geo.n_particles * num.n_steps / rate
-    rep.add("run time", f"about {_duration(seconds)} on {n_ranks} rank(s) at "
-            f"{rate / 1e6:.2g} M atom-steps/s" + (" (the CPU styles' rate)" if kokkos else ""),
-            "run_time_s", seconds)
+    rep.add(
+        "run time",
+        f"about {_duration(seconds)} on {n_ranks} rank(s) at "
+        f"{rate / 1e6:.2g} M atom-steps/s" + (" (the CPU styles' rate)" if kokkos else ""),
+        "run_time_s",
+        seconds,
+    )
     n_body = sum(bg.n_particles for bg in geo.bodies)
-    memory = (guard.BASE_BYTES + guard.BYTES_PER_PARTICLE * geo.n_particles
-              + guard.BUILD_BYTES_PER_BODY_PARTICLE * n_body)
+    memory = (
+        guard.BASE_BYTES
+        + guard.BYTES_PER_PARTICLE * geo.n_particles
+        + guard.BUILD_BYTES_PER_BODY_PARTICLE * n_body
+    )
     machine = guard.machine_memory()
-    rep.add("memory", f"about {guard.gigabytes(memory)} (about {guard.BYTES_PER_PARTICLE} "
-            f"bytes per particle), machine "
-            f"{'unknown' if machine is None else guard.gigabytes(machine)}",
-            "memory_bytes", memory)
+    rep.add(
+        "memory",
+        f"about {guard.gigabytes(memory)} (about {guard.BYTES_PER_PARTICLE} "
+        f"bytes per particle), machine "
+        f"{'unknown' if machine is None else guard.gigabytes(machine)}",
+        "memory_bytes",
+        memory,
+    )
     rep.values["machine_memory_bytes"] = machine
     if not guard.are_ignored():
         if machine is not None and memory > machine:
-            rep.refusals.append(f"the run needs about {guard.gigabytes(memory)} of memory, more "
-                                f"than this machine's {guard.gigabytes(machine)} (pass "
-                                "--ignore-limits to run it anyway)")
+            rep.refusals.append(
+                f"the run needs about {guard.gigabytes(memory)} of memory, more "
+                f"than this machine's {guard.gigabytes(machine)} (pass "
+                "--ignore-limits to run it anyway)"
+            )
         if seconds > guard.MAX_RUN_SECONDS:
-            rep.refusals.append(f"the run takes about {_duration(seconds)} ({num.n_steps} steps "
-                                f"of {num.dt:.4g} s, {geo.n_particles} particles, at "
-                                f"{rate / 1e6:.2g} M atom-steps/s), more than 30 days: raise "
-                                "the time step or shorten the run (or pass --ignore-limits)")
+            rep.refusals.append(
+                f"the run takes about {_duration(seconds)} ({num.n_steps} steps "
+                f"of {num.dt:.4g} s, {geo.n_particles} particles, at "
+                f"{rate / 1e6:.2g} M atom-steps/s), more than 30 days: raise "
+                "the time step or shorten the run (or pass --ignore-limits)"
+            )
 
     if mach >= 1.0:
-        rep.refusals.append(f"Mach number {mach:.3g} >= 1: the weakly compressible model cannot "
-                            "represent supersonic flow; raise [fluid] sound_speed")
+        rep.refusals.append(
+            f"Mach number {mach:.3g} >= 1: the weakly compressible model cannot "
+            "represent supersonic flow; raise [fluid] sound_speed"
+        )
     elif mach > 0.3:
-        rep.warnings.append(f"Mach number {mach:.3g} > 0.3: density varies by ~{100 * mach**2:.0f} %"
-                            "; raise [fluid] sound_speed")
+        rep.warnings.append(
+            f"Mach number {mach:.3g} > 0.3: density varies by ~{100 * mach**2:.0f} %"
+            "; raise [fluid] sound_speed"
+        )
     if delta > 0.03:
         rep.warnings.append(f"expected density variation {100 * delta:.3g} % > 3 %")
     head = num.rest_density * abs(g[2]) * geo.height
     if head > num.background_pressure:
-        rep.warnings.append(f"background pressure {num.background_pressure:.4g} Pa is below the "
-                            f"hydrostatic head rho |g_z| H = {head:.4g} Pa: pressure may turn "
-                            "negative near the top wall")
+        rep.warnings.append(
+            f"background pressure {num.background_pressure:.4g} Pa is below the "
+            f"hydrostatic head rho |g_z| H = {head:.4g} Pa: pressure may turn "
+            "negative near the top wall"
+        )
     if reynolds > 1000.0:
         rep.warnings.append(f"Reynolds number {reynolds:.4g} > 1000, beyond what the paper shows")
     if seconds > 86400.0:
@@ -217,28 +291,36 @@ def _contact_checks_quiet(plan: Plan, rep: Report) -> None:
             approach = float(np.dot(va - vb, towards) / np.linalg.norm(towards))
             if approach > 0.0 and gap < 3.0 * dx:
                 radius = max(max(a.body.half_axes), max(b.body.half_axes))
-                c_lub = np.sqrt(3.0 * num.viscosity * radius * approach
-                                / (2.0 * dx * dx * num.rest_density * 0.01))
+                c_lub = np.sqrt(
+                    3.0
+                    * num.viscosity
+                    * radius
+                    * approach
+                    / (2.0 * dx * dx * num.rest_density * 0.01)
+                )
                 if c < c_lub:
                     rep.warnings.append(
                         f"{a.body.label} and {b.body.label} start {gap / dx:.2g} dx apart and "
                         f"approach at {approach:.3g} m/s: the fluid squeezed between them needs "
-                        f"c >= {c_lub:.3g} m/s to stay within 1 % density (c = {c:.3g} m/s)")
+                        f"c >= {c_lub:.3g} m/s to stay within 1 % density (c = {c:.3g} m/s)"
+                    )
     shear = abs(scene.walls.top[0] - scene.walls.bottom[0]) / geo.height
     if shear > 0.0:
         # bodies carried past each other by the shear, one diameter apart in z, squeeze the
         # fluid between them at gamma_dot (2 a) when they come within a lattice spacing
         radius = max(max(bg.body.half_axes) for bg in geo.bodies)
         v_rel = shear * 2.0 * radius
-        c_lub = np.sqrt(3.0 * num.viscosity * radius * v_rel
-                        / (2.0 * dx * dx * num.rest_density * 0.01))
+        c_lub = np.sqrt(
+            3.0 * num.viscosity * radius * v_rel / (2.0 * dx * dx * num.rest_density * 0.01)
+        )
         rep.values["sound_speed_for_gaps"] = float(c_lub)
         if c < c_lub:
             rep.warnings.append(
                 f"bodies passing each other in the shear (at gamma_dot 2a = {v_rel:.3g} m/s) "
                 f"squeeze the fluid between them: its density may vary by "
                 f"~{100 * 0.01 * (c_lub / c) ** 2:.2g} % when they come within a lattice "
-                f"spacing (c >= {c_lub:.3g} m/s keeps it within 1 %)")
+                f"spacing (c >= {c_lub:.3g} m/s keeps it within 1 %)"
+            )
     contact = num.contact
     if contact is None or pair is None:
         return
@@ -246,18 +328,26 @@ def _contact_checks_quiet(plan: Plan, rep: Report) -> None:
     energy = -contact.f0 * np.log1p(-np.exp(-contact.tau * s))
     m_red = masses[pair[0]] * masses[pair[1]] / (masses[pair[0]] + masses[pair[1]])
     v_c = float(np.sqrt(2.0 * energy / m_red))
-    rep.add("contact", f"F0 = {contact.f0:.4g} N m, tau = {contact.tau:.4g} 1/m ({contact.reason})"
-            f"; closest bodies {nearest / dx:.3g} dx apart (particle gap): contact speed "
-            f"{v_c:.3g} m/s", "contact_speed", v_c)
+    rep.add(
+        "contact",
+        f"F0 = {contact.f0:.4g} N m, tau = {contact.tau:.4g} 1/m ({contact.reason})"
+        f"; closest bodies {nearest / dx:.3g} dx apart (particle gap): contact speed "
+        f"{v_c:.3g} m/s",
+        "contact_speed",
+        v_c,
+    )
     a, b = (geo.bodies[k].body.label for k in pair)
     if v_c > 0.5 * c:
         rep.refusals.append(
             f"the contact energy between {a} and {b} at their starting gap would move them at "
             f"{v_c:.3g} m/s, more than 0.5 c = {0.5 * c:.3g} m/s: lower [contact] f0 or start "
-            "them further apart")
+            "them further apart"
+        )
     elif v_c > 0.03 * c:
-        rep.warnings.append(f"the contact energy between {a} and {b} at their starting gap "
-                            f"would move them at {v_c:.3g} m/s = {100 * v_c / c:.2g} % of c")
+        rep.warnings.append(
+            f"the contact energy between {a} and {b} at their starting gap "
+            f"would move them at {v_c:.3g} m/s = {100 * v_c / c:.2g} % of c"
+        )
 
 
 def require_stable(plan: Plan, report: Report) -> None:

@@ -82,9 +82,15 @@ class _Progress:
         if enabled:
             from tqdm import tqdm
 
-            self.bar = tqdm(total=n_steps, unit=" step", file=sys.stderr, dynamic_ncols=True,
-                            smoothing=0.3, bar_format="{desc} {percentage:3.0f}%|{bar:24}| "
-                                                      "[{elapsed}<{remaining}, {rate_fmt}]")
+            self.bar = tqdm(
+                total=n_steps,
+                unit=" step",
+                file=sys.stderr,
+                dynamic_ncols=True,
+                smoothing=0.3,
+                bar_format="{desc} {percentage:3.0f}%|{bar:24}| "
+                "[{elapsed}<{remaining}, {rate_fmt}]",
+            )
             self.update(0)
 
     def update(self, steps_done: int) -> None:
@@ -93,7 +99,8 @@ class _Progress:
         self.bar.n = steps_done
         self.bar.set_description_str(
             f"{self.name}: t = {steps_done * self.dt:.4g}/{self.n_steps * self.dt:.4g} s",
-            refresh=False)
+            refresh=False,
+        )
         self.bar.refresh()
 
     def close(self) -> None:
@@ -203,8 +210,9 @@ class StopRequests:
             os.set_blocking(w, False)
             self._old_fd = signal.set_wakeup_fd(w, warn_on_full_buffer=False)
             self._wakeup = (r, w)
-            self._thread = threading.Thread(target=self._watch, args=(r,), daemon=True,
-                                            name="lammps-susp-signals")
+            self._thread = threading.Thread(
+                target=self._watch, args=(r,), daemon=True, name="lammps-susp-signals"
+            )
             self._thread.start()
             if self.signum is not None:  # a signal before the pipe existed
                 os.write(self._stop_pipe[1], b"s")
@@ -254,7 +262,7 @@ def split_restart(text: str) -> tuple[str, str]:
     match = re.search(r"^read_restart\b.*\n", text, flags=re.M)
     if match is None:
         raise LammpsRunError(f"{outputs.RESUME_INPUT} has no read_restart command")
-    return text[:match.end()], text[match.end():]
+    return text[: match.end()], text[match.end() :]
 
 
 def cut_back(out: Path, step: int) -> None:
@@ -267,12 +275,12 @@ def cut_back(out: Path, step: int) -> None:
     built anew, and the repeated frame lets bodies.csv carry their orientation across. A
     tail cut short by the interruption goes too; a damaged frame before the cut is refused
     (DamagedOutputError), with nothing cut."""
-    cuts = [(out / outputs.DUMP, outputs.dump_cut(out / outputs.DUMP, step)),
-            (out / outputs.BODIES_RAW, outputs.dump_cut(out / outputs.BODIES_RAW, step + 1)),
-            (out / outputs.PROFILE_RAW, outputs.averages_cut(out / outputs.PROFILE_RAW,
-                                                             step - 1)),
-            (out / outputs.RHEOLOGY_RAW, outputs.averages_cut(out / outputs.RHEOLOGY_RAW,
-                                                              step))]
+    cuts = [
+        (out / outputs.DUMP, outputs.dump_cut(out / outputs.DUMP, step)),
+        (out / outputs.BODIES_RAW, outputs.dump_cut(out / outputs.BODIES_RAW, step + 1)),
+        (out / outputs.PROFILE_RAW, outputs.averages_cut(out / outputs.PROFILE_RAW, step - 1)),
+        (out / outputs.RHEOLOGY_RAW, outputs.averages_cut(out / outputs.RHEOLOGY_RAW, step)),
+    ]
     for path, offset in cuts:
         outputs.cut(path, offset)
 
@@ -313,8 +321,9 @@ class _Restarts:
     def _progress(self) -> str | None:
         if self.newest is not None and self.newest not in self.known:
             # the newest is being written again: name the other one
-            self.newest = max(self.known, key=lambda n: self.known[n]["step"]) \
-                if self.known else None
+            self.newest = (
+                max(self.known, key=lambda n: self.known[n]["step"]) if self.known else None
+            )
         if self.newest is None:
             self.recorded = None
             return None
@@ -323,9 +332,15 @@ class _Restarts:
             self.recorded = {"restart": self.newest, "step": entry["step"]}
             return None
         try:
-            outputs.write_json(self.out / outputs.PROGRESS, {
-                "step": entry["step"], "restart": self.newest,
-                "wall_time_s": entry["wall_time_s"], "restarts": dict(self.known)})
+            outputs.write_json(
+                self.out / outputs.PROGRESS,
+                {
+                    "step": entry["step"],
+                    "restart": self.newest,
+                    "wall_time_s": entry["wall_time_s"],
+                    "restarts": dict(self.known),
+                },
+            )
         except OutputWriteError as err:
             if self.recorded and self.recorded["restart"] not in self.known:
                 self.recorded = None  # the file it names is being written again
@@ -336,8 +351,10 @@ class _Restarts:
     def resume_hint(self) -> str:
         if self.recorded is None:
             return "no restart file recorded: run it again with --overwrite"
-        return (f"resume with --resume (restart file {self.recorded['restart']}, step "
-                f"{self.recorded['step']})")
+        return (
+            f"resume with --resume (restart file {self.recorded['restart']}, step "
+            f"{self.recorded['step']})"
+        )
 
     def point(self) -> dict | None:
         return dict(self.recorded) if self.recorded else None
@@ -347,9 +364,14 @@ class _Restarts:
 _WRITE_ERROR = re.compile(r"writ|I/O|space left|read-only|quota", re.I)
 
 
-def execute(out: str | Path, progress: bool = True, finalize_mpi: bool = False,
-            resume: bool = False, resume_from: str | None = None,
-            stop: StopRequests | None = None) -> dict:
+def execute(
+    out: str | Path,
+    progress: bool = True,
+    finalize_mpi: bool = False,
+    resume: bool = False,
+    resume_from: str | None = None,
+    stop: StopRequests | None = None,
+) -> dict:
     """Run the job prepared in ``out``; returns the summary (also in summary.json).
 
     ``progress``: show a bar on stderr (rank 0 only). ``finalize_mpi``: end MPI when done
@@ -365,20 +387,27 @@ def execute(out: str | Path, progress: bool = True, finalize_mpi: bool = False,
     """
     if stop is None:
         with StopRequests() as own:
-            return _execute(Path(out).resolve(), progress, finalize_mpi, resume, resume_from,
-                            own)
+            return _execute(Path(out).resolve(), progress, finalize_mpi, resume, resume_from, own)
     return _execute(Path(out).resolve(), progress, finalize_mpi, resume, resume_from, stop)
 
 
-def _execute(out: Path, progress: bool, finalize_mpi: bool, resume: bool,
-             resume_from: str | None, stop: StopRequests) -> dict:
+def _execute(
+    out: Path,
+    progress: bool,
+    finalize_mpi: bool,
+    resume: bool,
+    resume_from: str | None,
+    stop: StopRequests,
+) -> dict:
     job = outputs.read_job(out)
 
     kokkos = job.get("kokkos")
     if kokkos:
         if not Path(kokkos["plugin"]).exists():
-            raise SetupError(f"the KOKKOS build's plugin {kokkos['plugin']} is missing: run "
-                             f"'lammps-susp build-lammps --kokkos {kokkos['backend']}'")
+            raise SetupError(
+                f"the KOKKOS build's plugin {kokkos['plugin']} is missing: run "
+                f"'lammps-susp build-lammps --kokkos {kokkos['backend']}'"
+            )
         _env.prepare(kokkos_python=kokkos["python_dir"], kokkos_plugin=kokkos["plugin"])
     else:
         _env.prepare()
@@ -403,8 +432,10 @@ def _execute(out: Path, progress: bool, finalize_mpi: bool, resume: bool,
     ranks = lmp.extract_setting("world_size")
     report = finalize_mpi and os.environ.get(STATUS_ENV) == "1"
     if report:
-        _mark(RANK_MARKER, {"rank": me, "pid": os.getpid(), "host": socket.gethostname(),
-                            "start": _start_time()})
+        _mark(
+            RANK_MARKER,
+            {"rank": me, "pid": os.getpid(), "host": socket.gethostname(), "start": _start_time()},
+        )
     stop.attach(lmp, at_once=ranks == 1)
     if resume:
         setup_text = (out / outputs.RESUME_INPUT).read_text()
@@ -427,8 +458,10 @@ def _execute(out: Path, progress: bool, finalize_mpi: bool, resume: bool,
 
     try:
         if "sph/adami" not in lmp.available_styles("pair"):
-            raise SetupError("LAMMPS did not load pair style sph/adami from "
-                             f"{_env.PLUGIN_DIR}: {_env.PLUGIN_ADVICE}")
+            raise SetupError(
+                "LAMMPS did not load pair style sph/adami from "
+                f"{_env.PLUGIN_DIR}: {_env.PLUGIN_ADVICE}"
+            )
         if resume:
             head, rest = split_restart(setup_text)
             lmp.commands_string(head)  # the restart file reads: only now cut the outputs
@@ -445,11 +478,13 @@ def _execute(out: Path, progress: bool, finalize_mpi: bool, resume: bool,
             lmp.commands_string(setup_text)
         natoms = int(lmp.get_natoms())
         if natoms != job["n_particles"]["total"]:
-            raise LammpsRunError(f"LAMMPS created {natoms} particles, the geometry has "
-                                 f"{job['n_particles']['total']}")
+            raise LammpsRunError(
+                f"LAMMPS created {natoms} particles, the geometry has {job['n_particles']['total']}"
+            )
         # the first SIGINT/SIGTERM ends a run of LAMMPS at the next output step (StopRequests)
-        lmp.command(f"fix {STOP_FIX} all susp/stop {stop.stop_fd if me == 0 else -1} "
-                    f"{job['output_every']}")
+        lmp.command(
+            f"fix {STOP_FIX} all susp/stop {stop.stop_fd if me == 0 else -1} {job['output_every']}"
+        )
         chunk = chunk_length(n_steps, job["output_every"])
         monitors = job.get("monitors", [])
         restart_every = job.get("restart_every", n_steps)
@@ -463,16 +498,20 @@ def _execute(out: Path, progress: bool, finalize_mpi: bool, resume: bool,
             first = False
             bar.update(done)
             if stop.immediate:  # one rank, a second signal: stopped within the chunk
-                status = (f"interrupted at step {done} of {n_steps} (stopped at once); "
-                          f"{restarts.resume_hint()}")
+                status = (
+                    f"interrupted at step {done} of {n_steps} (stopped at once); "
+                    f"{restarts.resume_hint()}"
+                )
                 break
             failed = check_monitors(lmp, monitors)
             if failed is not None:
                 m, value = failed
                 lmp.command(f"write_restart ${{out}}/{outputs.RESTART}")
-                status = (f"stopped by the {m['name']} monitor at step {done} (t = "
-                          f"{done * dt:.6g} s): {m['what']} = {value:.6g}, limit {m['limit']:g}; "
-                          f"restart file {outputs.RESTART}")
+                status = (
+                    f"stopped by the {m['name']} monitor at step {done} (t = "
+                    f"{done * dt:.6g} s): {m['what']} = {value:.6g}, limit {m['limit']:g}; "
+                    f"restart file {outputs.RESTART}"
+                )
                 break
             if not last and done - last_restart >= restart_every:
                 write_failure = restarts.write(lmp, done, wall()) or write_failure
@@ -480,11 +519,9 @@ def _execute(out: Path, progress: bool, finalize_mpi: bool, resume: bool,
                 # write_restart re-initialises LAMMPS (neighbour lists among others), which
                 # only the setup of a run ("pre yes") completes again
                 first = True
-            stopping = agree_to_stop(lmp, me, stop.signum is not None or
-                                     write_failure is not None)
+            stopping = agree_to_stop(lmp, me, stop.signum is not None or write_failure is not None)
         if stopping and status == "ok":
-            status = _stopped(lmp, restarts, done, n_steps, last_restart, write_failure,
-                              wall())
+            status = _stopped(lmp, restarts, done, n_steps, last_restart, write_failure, wall())
     except SetupError:
         lmp.close()
         raise
@@ -503,9 +540,17 @@ def _execute(out: Path, progress: bool, finalize_mpi: bool, resume: bool,
         bar.close()
     loop_seconds = wall()
     try:
-        summary = _summarize(out, job, lmp, status, done, natoms, loop_seconds,
-                             restarts.point() if status != "ok" else None,
-                             state.get("fallback") if state else None)
+        summary = _summarize(
+            out,
+            job,
+            lmp,
+            status,
+            done,
+            natoms,
+            loop_seconds,
+            restarts.point() if status != "ok" else None,
+            state.get("fallback") if state else None,
+        )
         if report and (me == 0 or aborting):  # an aborting rank's error is the news
             _mark(STATUS_MARKER, {"status": summary["status"]})
     finally:
@@ -518,8 +563,15 @@ def _execute(out: Path, progress: bool, finalize_mpi: bool, resume: bool,
     return summary
 
 
-def _stopped(lmp, restarts: _Restarts, done: int, n_steps: int, last_restart: int,
-             write_failure: str | None, wall_time_s: float) -> str:
+def _stopped(
+    lmp,
+    restarts: _Restarts,
+    done: int,
+    n_steps: int,
+    last_restart: int,
+    write_failure: str | None,
+    wall_time_s: float,
+) -> str:
     """The status of a run that all ranks agreed to stop at step ``done``: interrupted (a
     restart file written there, unless one just was) or a file that rank 0 could not write
     (no further file written)."""
@@ -557,9 +609,17 @@ def _start_time() -> int | None:
         return None
 
 
-def _summarize(out: Path, job: dict, lmp, status: str, done: int, natoms: int,
-               loop_seconds: float, resume_from: dict | None = None,
-               fallback: str | None = None) -> dict:
+def _summarize(
+    out: Path,
+    job: dict,
+    lmp,
+    status: str,
+    done: int,
+    natoms: int,
+    loop_seconds: float,
+    resume_from: dict | None = None,
+    fallback: str | None = None,
+) -> dict:
     """summary.json, profile.csv, rheology.csv and bodies.csv (written by rank 0).
 
     A CSV that cannot be made (its raw file cut short, a full disk) is left as it was and
@@ -580,8 +640,11 @@ def _summarize(out: Path, job: dict, lmp, status: str, done: int, natoms: int,
         "n_ranks": lmp.extract_setting("world_size"),
         "lammps_version": str(lmp.version()),
         "lammps_wheel": None if job.get("kokkos") else _env.lammps_wheel_version(),
-        **{k: v for k, v in job.items() if k not in ("scene", "n_particles", "n_steps", "dt",
-                                                      "output_interval")},
+        **{
+            k: v
+            for k, v in job.items()
+            if k not in ("scene", "n_particles", "n_steps", "dt", "output_interval")
+        },
     }
     if resume_from is not None:
         summary["resume_from"] = resume_from
@@ -595,37 +658,52 @@ def _summarize(out: Path, job: dict, lmp, status: str, done: int, natoms: int,
         try:
             make()
         except OutputWriteError as err:
-            problems.setdefault(f"cannot be written: {getattr(err, 'reason', err)}",
-                                []).append(name)
+            problems.setdefault(f"cannot be written: {getattr(err, 'reason', err)}", []).append(
+                name
+            )
         except DamagedOutputError as err:
             problems.setdefault(f"not made: {err}", []).append(name)
 
     raw = out / outputs.PROFILE_RAW
     if raw.exists():
-        derived(outputs.PROFILE, lambda: summary.__setitem__(
-            "n_outputs", outputs.write_profile_csv(raw, out / outputs.PROFILE, dt)))
+        derived(
+            outputs.PROFILE,
+            lambda: summary.__setitem__(
+                "n_outputs", outputs.write_profile_csv(raw, out / outputs.PROFILE, dt)
+            ),
+        )
     raw_rheology = out / outputs.RHEOLOGY_RAW
     if raw_rheology.exists():
         box, walls = job["box"], job["wall_velocity"]
         area = (box[0][1] - box[0][0]) * (box[1][1] - box[1][0])
         shear = (walls["top"][0] - walls["bottom"][0]) / job["height"]
-        derived(outputs.RHEOLOGY, lambda: outputs.write_rheology_csv(
-            raw_rheology, out / outputs.RHEOLOGY, dt, area, shear, job["viscosity"]))
+        derived(
+            outputs.RHEOLOGY,
+            lambda: outputs.write_rheology_csv(
+                raw_rheology, out / outputs.RHEOLOGY, dt, area, shear, job["viscosity"]
+            ),
+        )
     raw_bodies = out / outputs.BODIES_RAW
     if raw_bodies.exists() and job.get("bodies"):
         orientations = {b["index"]: b["orientation"] for b in job["bodies"]}
-        derived(outputs.BODIES, lambda: outputs.write_bodies_csv(
-            raw_bodies, out / outputs.BODIES, dt, orientations))
+        derived(
+            outputs.BODIES,
+            lambda: outputs.write_bodies_csv(raw_bodies, out / outputs.BODIES, dt, orientations),
+        )
     if problems:
         text = "; ".join(f"{', '.join(names)} {why}" for why, names in problems.items())
-        summary["status"] = (f"{status}; {text}" if status != "ok" else
-                             f"the run completed, but {text}")
+        summary["status"] = (
+            f"{status}; {text}" if status != "ok" else f"the run completed, but {text}"
+        )
     try:
         outputs.write_json(out / outputs.SUMMARY, summary)
     except OutputWriteError as err:
         text = f"{outputs.SUMMARY} cannot be written: {getattr(err, 'reason', err)}"
-        summary["status"] = (f"{summary['status']}; {text}" if summary["status"] != "ok"
-                             else f"the run completed, but {text}")
+        summary["status"] = (
+            f"{summary['status']}; {text}"
+            if summary["status"] != "ok"
+            else f"the run completed, but {text}"
+        )
         summary["summary_written"] = False
     return summary
 
@@ -639,13 +717,18 @@ def main(argv: list[str] | None = None) -> int:
         resume = True
         if k + 1 < len(argv) and argv[k + 1] in outputs.RESTARTS:
             resume_from = argv.pop(k + 1)
-        argv = argv[:k] + argv[k + 1:]
+        argv = argv[:k] + argv[k + 1 :]
     if len(argv) != 1:
         print(usage, file=sys.stderr)
         return 2
     try:
-        summary = execute(argv[0], progress=os.environ.get(PROGRESS_ENV) == "1",
-                          finalize_mpi=True, resume=resume, resume_from=resume_from)
+        summary = execute(
+            argv[0],
+            progress=os.environ.get(PROGRESS_ENV) == "1",
+            finalize_mpi=True,
+            resume=resume,
+            resume_from=resume_from,
+        )
     except (SetupError, LammpsRunError) as err:
         if os.environ.get(STATUS_ENV) == "1":  # the runner prints it, as one line
             _mark(STATUS_MARKER, {"error": str(err)})

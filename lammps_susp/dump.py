@@ -71,17 +71,28 @@ class Dump:
             data = handle.read(info.end - info.offset)
         body = data.split(b"\n", info.header_lines)[-1]
         try:
-            table = pd.read_csv(io.BytesIO(body), sep=" ", header=None, nrows=info.n_atoms,
-                                names=list(info.columns), usecols=range(len(info.columns)),
-                                engine="c", dtype=np.float64)
+            table = pd.read_csv(
+                io.BytesIO(body),
+                sep=" ",
+                header=None,
+                nrows=info.n_atoms,
+                names=list(info.columns),
+                usecols=range(len(info.columns)),
+                engine="c",
+                dtype=np.float64,
+            )
         except (ValueError, pd.errors.ParserError) as err:
-            raise DamagedOutputError(f"{shown(self.path)} is damaged in the frame of step "
-                                     f"{info.step}: {str(err).strip()[:80]}") from None
+            raise DamagedOutputError(
+                f"{shown(self.path)} is damaged in the frame of step "
+                f"{info.step}: {str(err).strip()[:80]}"
+            ) from None
         complete = int((~table.isna().any(axis=1)).sum())
         if complete != info.n_atoms:
-            raise DamagedOutputError(f"{shown(self.path)} is damaged: the frame of step "
-                                     f"{info.step} holds {complete} complete atom row(s) "
-                                     f"of {info.n_atoms} (truncated?)")
+            raise DamagedOutputError(
+                f"{shown(self.path)} is damaged: the frame of step "
+                f"{info.step} holds {complete} complete atom row(s) "
+                f"of {info.n_atoms} (truncated?)"
+            )
         order = np.argsort(table["id"].to_numpy(), kind="stable")
         out = {}
         for name in info.columns:
@@ -110,7 +121,7 @@ def _scan(path: Path) -> list[FrameInfo]:
 
 
 def _header(path: Path, data, start: int, end: int) -> FrameInfo:
-    head = bytes(data[start:min(end, start + 4096)]).split(b"\n", 9)
+    head = bytes(data[start : min(end, start + 4096)]).split(b"\n", 9)
     try:
         step = int(head[1])
         if not head[2].startswith(b"ITEM: NUMBER OF ATOMS"):
@@ -123,7 +134,10 @@ def _header(path: Path, data, start: int, end: int) -> FrameInfo:
             raise ValueError
         columns = tuple(head[8].decode("ascii").split()[2:])
     except (ValueError, IndexError, UnicodeDecodeError):
-        raise DamagedOutputError(f"{shown(path)} is damaged: the frame header at byte {start} "
-                                 "is not a LAMMPS dump header (truncated?)") from None
-    return FrameInfo(offset=start, end=end, step=step, n_atoms=n_atoms, columns=columns,
-                     box=box, header_lines=9)
+        raise DamagedOutputError(
+            f"{shown(path)} is damaged: the frame header at byte {start} "
+            "is not a LAMMPS dump header (truncated?)"
+        ) from None
+    return FrameInfo(
+        offset=start, end=end, step=step, n_atoms=n_atoms, columns=columns, box=box, header_lines=9
+    )

@@ -44,8 +44,15 @@ QUANTITIES = ("speed", "vx")
 def _bar(total: int, desc: str, progress: bool):
     from tqdm import tqdm
 
-    return tqdm(total=total, desc=desc, unit="frame" if desc != "figures" else "fig",
-                disable=not progress, file=sys.stderr, leave=True, dynamic_ncols=True)
+    return tqdm(
+        total=total,
+        desc=desc,
+        unit="frame" if desc != "figures" else "fig",
+        disable=not progress,
+        file=sys.stderr,
+        leave=True,
+        dynamic_ncols=True,
+    )
 
 
 # ---------------------------------------------------------------------------- line figures
@@ -70,20 +77,41 @@ def plot_profile(out: Path, formats=("png",), n_times: int = 6) -> list[Path]:
         for k, t in enumerate(picks):
             g = df[np.isclose(df.time, t)]
             colour = cmap(0.9 * k / max(1, len(picks) - 1))
-            ax.plot(analysis.channel_theory(z_fine, float(t), s) * factor, z_fine / height,
-                    "-", color=colour, lw=0.9)
-            h, = ax.plot(g.vx * factor, g.z / height, "o", ms=2.5, color=colour, mfc="none",
-                         mew=0.7, label=f"t = {t:.3g} s")
+            ax.plot(
+                analysis.channel_theory(z_fine, float(t), s) * factor,
+                z_fine / height,
+                "-",
+                color=colour,
+                lw=0.9,
+            )
+            (h,) = ax.plot(
+                g.vx * factor,
+                g.z / height,
+                "o",
+                ms=2.5,
+                color=colour,
+                mfc="none",
+                mew=0.7,
+                label=f"t = {t:.3g} s",
+            )
             handles.append(h)
         from matplotlib.lines import Line2D
 
-        handles.append(Line2D([], [], color="0.3", marker="o", ls="none", mfc="none", ms=2.5,
-                              label="simulation"))
+        handles.append(
+            Line2D(
+                [], [], color="0.3", marker="o", ls="none", mfc="none", ms=2.5, label="simulation"
+            )
+        )
         handles.append(Line2D([], [], color="0.3", label=df.attrs["reference"]))
         if not analysis.reference_is_steady(s):
             z = np.linspace(0.0, height, 101)
-            h, = ax.plot(analysis.channel_steady(z, s) * factor, z / height, "k--", lw=0.8,
-                         label="steady state")
+            (h,) = ax.plot(
+                analysis.channel_steady(z, s) * factor,
+                z / height,
+                "k--",
+                lw=0.8,
+                label="steady state",
+            )
             handles.append(h)
         ax.set_xlabel(f"$v_x$ [{unit}]")
         ax.set_ylabel("$z/H$ [-]")
@@ -116,10 +144,14 @@ def plot_surface_points(out: Path, formats=("png",)) -> list[Path]:
             colour = style.PALETTE[k % len(style.PALETTE)]
             tip = analysis.surface_point(out, (b["half_axes"][0], 0.0, 0.0), b["index"])
             traj = analysis.body_trajectory(out, b["index"])
-            ax.plot(tip.time, tip.z / s["height"], color=colour,
-                    label=f"body {b['index']}: tip")
-            ax.plot(tip.time, (tip.z - traj.z + traj.z.iloc[0]) / s["height"], "--",
-                    color=colour, label=f"body {b['index']}: tip - centre motion")
+            ax.plot(tip.time, tip.z / s["height"], color=colour, label=f"body {b['index']}: tip")
+            ax.plot(
+                tip.time,
+                (tip.z - traj.z + traj.z.iloc[0]) / s["height"],
+                "--",
+                color=colour,
+                label=f"body {b['index']}: tip - centre motion",
+            )
         ax.set_xlabel("t [s]")
         ax.set_ylabel("$z/H$ [-]")
         ax.legend(fontsize=6)
@@ -133,6 +165,7 @@ def plot_surface_points(out: Path, formats=("png",)) -> list[Path]:
 class Section:
     """A body's cross-section with a plane: a closed polygon in the plane's coordinates [m]
     (analytic for spheres, spheroids and ellipsoids; particle squares for point bodies)."""
+
     body: int
     polygon: np.ndarray | None = None  #: (n, 2), or None for a body drawn by its particles
     squares: np.ndarray | None = None  #: (n, 2) centres of particle cells of side ``side``
@@ -162,6 +195,7 @@ class Field:
     where no particle is near; ``inside``: the grid points inside a body (the rigid motion
     there; streamlines stop at them); ``sections`` the bodies' cross-sections.
     """
+
     plane: str
     offset: float
     time: float
@@ -203,9 +237,15 @@ def body_states(s: dict, bodies_df, time: float) -> list[dict]:
         centre = row[["x", "y", "z"]].to_numpy(dtype=float) + rot @ offset
         centre[0] = x0 + (centre[0] - x0) % (x1 - x0)
         centre[1] = y0 + (centre[1] - y0) % (y1 - y0)
-        states.append({"index": b["index"], "shape": b["shape"],
-                       "half_axes": np.asarray(b["half_axes"], dtype=float),
-                       "centre": centre, "rotation": rot})
+        states.append(
+            {
+                "index": b["index"],
+                "shape": b["shape"],
+                "half_axes": np.asarray(b["half_axes"], dtype=float),
+                "centre": centre,
+                "rotation": rot,
+            }
+        )
     return states
 
 
@@ -228,8 +268,9 @@ def _ellipsoid_matrix(state: dict) -> np.ndarray:
     return rot @ np.diag(1.0 / state["half_axes"] ** 2) @ rot.T
 
 
-def ellipsoid_section(state: dict, plane: str, offset: float, shift=np.zeros(3),
-                      n: int = 181) -> np.ndarray | None:
+def ellipsoid_section(
+    state: dict, plane: str, offset: float, shift=np.zeros(3), n: int = 181
+) -> np.ndarray | None:
     """The ellipse where an ellipsoid (r - c)^T A (r - c) <= 1 meets the plane, as a closed
     polygon of ``n`` points in the plane's coordinates, or None when they do not meet.
 
@@ -253,8 +294,9 @@ def ellipsoid_section(state: dict, plane: str, offset: float, shift=np.zeros(3),
     return points - minv_b + centre[[i1, i2]]
 
 
-def _sections_and_mask(s: dict, states: list[dict], plane: str, offset: float,
-                       grid: np.ndarray, frame: dict | None) -> tuple[list[Section], np.ndarray]:
+def _sections_and_mask(
+    s: dict, states: list[dict], plane: str, offset: float, grid: np.ndarray, frame: dict | None
+) -> tuple[list[Section], np.ndarray]:
     """Cross-sections of the bodies with the plane, and the grid points inside them."""
     i1, i2, nrm = _plane_axes(plane)
     inside = np.zeros(len(grid), dtype=bool)
@@ -290,8 +332,12 @@ def _meets(poly: np.ndarray, s: dict, plane: str) -> bool:
     """Whether a polygon (plane coordinates) reaches into the box's window of the plane."""
     i1, i2, _ = _plane_axes(plane)
     (a0, a1), (b0, b1) = s["box"][i1], s["box"][i2]
-    return bool(poly[:, 0].max() > a0 and poly[:, 0].min() < a1 and poly[:, 1].max() > b0
-                and poly[:, 1].min() < b1)
+    return bool(
+        poly[:, 0].max() > a0
+        and poly[:, 0].min() < a1
+        and poly[:, 1].max() > b0
+        and poly[:, 1].min() < b1
+    )
 
 
 def _periodic_delta(d: np.ndarray, s: dict, axis: int) -> np.ndarray:
@@ -309,8 +355,10 @@ def field_planes(s: dict, states: list[dict]) -> list[tuple[str, str, float]]:
         planes = []
         for b in states:  # bodies on one plane share its figure, named after the first
             y = float(b["centre"][1])
-            if not any(abs(_periodic_delta(np.array([y - p[2]]), s, 1)[0])
-                       < 0.5 * s["spacing"] for p in planes):
+            if not any(
+                abs(_periodic_delta(np.array([y - p[2]]), s, 1)[0]) < 0.5 * s["spacing"]
+                for p in planes
+            ):
                 planes.append((f"field_xz_body{b['index']}", "xz", y))
         return planes + [("field_xy", "xy", float(states[0]["centre"][2]))]
     (_, _), (y0, y1), _ = s["box"]
@@ -359,8 +407,9 @@ def interpolate(frame: dict, s: dict, plane: str, offset: float, points: np.ndar
     return result
 
 
-def slice_field(s: dict, frame: dict, time: float, plane: str, offset: float,
-                states: list[dict]) -> Field:
+def slice_field(
+    s: dict, frame: dict, time: float, plane: str, offset: float, states: list[dict]
+) -> Field:
     """The velocity on one plane of one particle frame (see Field)."""
     i1, i2, nrm = _plane_axes(plane)
     h = s["spacing"] / FIELD_POINTS_PER_SPACING
@@ -380,10 +429,20 @@ def slice_field(s: dict, frame: dict, time: float, plane: str, offset: float,
     def grid_of(values):
         return np.ma.masked_array(np.nan_to_num(values.reshape(aa.shape)), mask=mask)
 
-    return Field(plane=plane, offset=offset, time=time, a=a, b=b, u=grid_of(vel[:, i1]),
-                 v=grid_of(vel[:, i2]), vx=grid_of(vel[:, 0]),
-                 speed=grid_of(np.linalg.norm(vel, axis=1)), inside=inside.reshape(aa.shape),
-                 sections=sections, extent=(lo_a, hi_a, lo_b, hi_b))
+    return Field(
+        plane=plane,
+        offset=offset,
+        time=time,
+        a=a,
+        b=b,
+        u=grid_of(vel[:, i1]),
+        v=grid_of(vel[:, i2]),
+        vx=grid_of(vel[:, 0]),
+        speed=grid_of(np.linalg.norm(vel, axis=1)),
+        inside=inside.reshape(aa.shape),
+        sections=sections,
+        extent=(lo_a, hi_a, lo_b, hi_b),
+    )
 
 
 def _colour_limits(quantity: str, values) -> tuple[float, float]:
@@ -397,12 +456,15 @@ def _field_figure(s: dict, f: Field):
     ratio = (hi_b - lo_b) / (hi_a - lo_a)
     width = style.COLUMN_WIDTH if ratio >= 0.45 else style.PAGE_WIDTH
     plot_width = width - 0.85  # the colour bar and the y labels
-    return style.figure("column" if width == style.COLUMN_WIDTH else "page",
-                        aspect=(plot_width * ratio + 0.7) / width)
+    return style.figure(
+        "column" if width == style.COLUMN_WIDTH else "page",
+        aspect=(plot_width * ratio + 0.7) / width,
+    )
 
 
-def draw_field(fig, ax, s: dict, f: Field, quantity: str, limits=None, colourbar=True,
-               streamlines: bool = True):
+def draw_field(
+    fig, ax, s: dict, f: Field, quantity: str, limits=None, colourbar=True, streamlines: bool = True
+):
     """The field's colour map, streamlines and bodies on ``ax``; returns the image."""
     from matplotlib.patches import Rectangle
 
@@ -413,37 +475,76 @@ def draw_field(fig, ax, s: dict, f: Field, quantity: str, limits=None, colourbar
     vfactor, vunit = style.velocity_unit(max(abs(vmin), abs(vmax)))
     cmap = style.SEQUENTIAL if quantity == "speed" else style.DIVERGING
     extent = [lo_a * length, hi_a * length, lo_b * length, hi_b * length]
-    image = ax.imshow(values * vfactor, origin="lower", extent=extent, cmap=cmap,
-                      vmin=vmin * vfactor, vmax=vmax * vfactor, interpolation="bilinear",
-                      aspect="equal")
+    image = ax.imshow(
+        values * vfactor,
+        origin="lower",
+        extent=extent,
+        cmap=cmap,
+        vmin=vmin * vfactor,
+        vmax=vmax * vfactor,
+        interpolation="bilinear",
+        aspect="equal",
+    )
     u = np.ma.masked_array(f.u, mask=np.ma.getmaskarray(f.u) | f.inside)
     v = np.ma.masked_array(f.v, mask=u.mask)
     if streamlines and np.ma.count(u) and float(np.ma.max(np.hypot(u, v))) > 0.0:
-        ax.streamplot(f.a * length, f.b * length, u, v, density=1.1, linewidth=0.5,
-                      arrowsize=0.5, color="white" if quantity == "speed" else "black",
-                      broken_streamlines=False, zorder=2)
+        ax.streamplot(
+            f.a * length,
+            f.b * length,
+            u,
+            v,
+            density=1.1,
+            linewidth=0.5,
+            arrowsize=0.5,
+            color="white" if quantity == "speed" else "black",
+            broken_streamlines=False,
+            zorder=2,
+        )
     for sec in f.sections:
         if sec.polygon is not None:
-            ax.fill(sec.polygon[:, 0] * length, sec.polygon[:, 1] * length, facecolor="0.6",
-                    edgecolor="black", lw=0.6, zorder=3)
+            ax.fill(
+                sec.polygon[:, 0] * length,
+                sec.polygon[:, 1] * length,
+                facecolor="0.6",
+                edgecolor="black",
+                lw=0.6,
+                zorder=3,
+            )
         else:
             for c in sec.squares:
-                ax.add_patch(Rectangle(((c[0] - 0.5 * sec.side) * length,
-                                        (c[1] - 0.5 * sec.side) * length),
-                                       sec.side * length, sec.side * length,
-                                       facecolor="0.6", edgecolor="none", zorder=3))
+                ax.add_patch(
+                    Rectangle(
+                        ((c[0] - 0.5 * sec.side) * length, (c[1] - 0.5 * sec.side) * length),
+                        sec.side * length,
+                        sec.side * length,
+                        facecolor="0.6",
+                        edgecolor="none",
+                        zorder=3,
+                    )
+                )
         centre = sec.centre * length
         if extent[0] <= centre[0] <= extent[1] and extent[2] <= centre[1] <= extent[3]:
-            ax.text(centre[0], centre[1], str(sec.body), ha="center", va="center",
-                    fontsize=6, color="black", zorder=4, clip_on=True)
+            ax.text(
+                centre[0],
+                centre[1],
+                str(sec.body),
+                ha="center",
+                va="center",
+                fontsize=6,
+                color="black",
+                zorder=4,
+                clip_on=True,
+            )
     ax.set_xlim(extent[0], extent[1])
     ax.set_ylim(extent[2], extent[3])
     second = "z" if f.plane == "xz" else "y"
     normal = "y" if f.plane == "xz" else "z"
     ax.set_xlabel(f"x [{lunit}]")
     ax.set_ylabel(f"{second} [{lunit}]")
-    ax.set_title(f"t = {f.time:.4g} s, {f.plane[0]}-{f.plane[1]} plane at {normal} = "
-                 f"{f.offset * length:.3g} {lunit}")
+    ax.set_title(
+        f"t = {f.time:.4g} s, {f.plane[0]}-{f.plane[1]} plane at {normal} = "
+        f"{f.offset * length:.3g} {lunit}"
+    )
     if colourbar:
         label = "$|v|$" if quantity == "speed" else "$v_x$"
         fig.colorbar(image, ax=ax, label=f"{label} [{vunit}]", shrink=0.9, pad=0.02)
@@ -461,8 +562,10 @@ def select_frames(times: np.ndarray, wanted) -> list[int]:
     picks = []
     for t in wanted:
         if t < times[0] - 0.5 * step - 1e-12 or t > times[-1] + 0.5 * step + 1e-12:
-            raise SuspError(f"--times {t:g} s is outside the run's particle frames "
-                            f"({times[0]:g} to {times[-1]:g} s)")
+            raise SuspError(
+                f"--times {t:g} s is outside the run's particle frames "
+                f"({times[0]:g} to {times[-1]:g} s)"
+            )
         picks.append(int(np.argmin(np.abs(times - t))))
     return list(dict.fromkeys(picks))
 
@@ -476,8 +579,9 @@ def parse_times(text: str | None):
     try:
         values = [float(x) for x in text.split(",") if x.strip()]
     except ValueError:
-        raise SuspError(f"--times must be 'last', 'all' or comma-separated times in "
-                        f"seconds, got {text!r}") from None
+        raise SuspError(
+            f"--times must be 'last', 'all' or comma-separated times in seconds, got {text!r}"
+        ) from None
     if not values:
         raise SuspError(f"--times must name at least one time, got {text!r}")
     return values
@@ -492,8 +596,9 @@ def _frames(out: Path):
     return s, dump, times, bodies_df
 
 
-def plot_fields(out: Path, formats=("png",), times=None, quantity: str = "speed",
-                progress: bool = False) -> list[Path]:
+def plot_fields(
+    out: Path, formats=("png",), times=None, quantity: str = "speed", progress: bool = False
+) -> list[Path]:
     """The field figures (field_planes) of each frame select_frames picks."""
     if quantity not in QUANTITIES:
         raise SuspError(f"field quantity {quantity!r} is not one of {', '.join(QUANTITIES)}")
@@ -527,15 +632,22 @@ def movie_writer(fmt: str | None = None):
 
     ffmpeg = animation.writers.is_available("ffmpeg")
     if fmt == "mp4" and not ffmpeg:
-        raise SuspError("an MP4 movie needs ffmpeg (not found on PATH); leave the format "
-                        "out for a GIF")
+        raise SuspError(
+            "an MP4 movie needs ffmpeg (not found on PATH); leave the format out for a GIF"
+        )
     if fmt == "mp4" or (fmt is None and ffmpeg):
         return animation.FFMpegWriter, "mp4"
     return animation.PillowWriter, "gif"
 
 
-def write_movie(out: str | Path, quantity: str = "speed", fmt: str | None = None,
-                fps: float = 10.0, progress: bool = False, streamlines: bool = True) -> Path:
+def write_movie(
+    out: str | Path,
+    quantity: str = "speed",
+    fmt: str | None = None,
+    fps: float = 10.0,
+    progress: bool = False,
+    streamlines: bool = True,
+) -> Path:
     """``field.mp4`` (or ``field.gif``): the x-z field through the first body (the box's
     centre without bodies) at every particle frame, with the bodies, one colour scale for
     all frames."""
@@ -551,8 +663,9 @@ def write_movie(out: str | Path, quantity: str = "speed", fmt: str | None = None
             _, plane, offset = field_planes(s, states)[0]
             fields.append(slice_field(s, frame, t, plane, offset, states))
             bar.update(1)
-    limits = _colour_limits(quantity, np.ma.concatenate([f.value(quantity).ravel()
-                                                         for f in fields]))
+    limits = _colour_limits(
+        quantity, np.ma.concatenate([f.value(quantity).ravel() for f in fields])
+    )
     path = out / f"field.{suffix}"
     dpi = 150 if suffix == "mp4" else 100
     with style.applied():
@@ -562,12 +675,22 @@ def write_movie(out: str | Path, quantity: str = "speed", fmt: str | None = None
         w, h = fig.get_size_inches()
         fig.set_size_inches(2 * round(w * dpi / 2) / dpi, 2 * round(h * dpi / 2) / dpi)
         writer = writer_class(fps=fps, metadata={"title": f"{s['scene']}: velocity field"})
-        with writer.saving(fig, str(path), dpi), _bar(len(fields), "movie: frames",
-                                                      progress) as bar:
+        with (
+            writer.saving(fig, str(path), dpi),
+            _bar(len(fields), "movie: frames", progress) as bar,
+        ):
             for k, f in enumerate(fields):
                 ax.clear()
-                draw_field(fig, ax, s, f, quantity, limits=limits, colourbar=k == 0,
-                           streamlines=streamlines)
+                draw_field(
+                    fig,
+                    ax,
+                    s,
+                    f,
+                    quantity,
+                    limits=limits,
+                    colourbar=k == 0,
+                    streamlines=streamlines,
+                )
                 writer.grab_frame()
                 bar.update(1)
         plt.close(fig)
@@ -586,16 +709,18 @@ def _vtk_frame(task) -> str:
     def c(values, dtype=np.float64):
         return np.ascontiguousarray(values, dtype=dtype)
 
-    data = {"velocity": (c(frame["vx"]), c(frame["vy"]), c(frame["vz"])),
-            "type": c(frame["type"], np.int32), "id": c(frame["id"], np.int64)}
+    data = {
+        "velocity": (c(frame["vx"]), c(frame["vy"]), c(frame["vz"])),
+        "type": c(frame["type"], np.int32),
+        "id": c(frame["id"], np.int64),
+    }
     for name in ("density", "pressure", "solid_fraction"):
         if name in frame:
             data[name] = c(frame[name])
     if "mol" in frame:
         data["mol"] = c(frame["mol"], np.int32)
     name = f"particles_{k:04d}"
-    pointsToVTK(str(Path(folder) / name), c(frame["x"]), c(frame["y"]), c(frame["z"]),
-                data=data)
+    pointsToVTK(str(Path(folder) / name), c(frame["x"]), c(frame["y"]), c(frame["z"]), data=data)
     return name
 
 
@@ -627,8 +752,9 @@ def write_vtk(out: str | Path, jobs: int = 1, progress: bool = False) -> Path:
     group = VtkGroup(str((out / "particles").resolve()))
     for name, step in zip(names, dump.steps):
         # pyevtk stores the path relative to the .pvd, so that the folder can be moved
-        group.addFile(filepath=str((folder / f"{name}.vtu").resolve()),
-                      sim_time=float(step * s["dt"]))
+        group.addFile(
+            filepath=str((folder / f"{name}.vtu").resolve()), sim_time=float(step * s["dt"])
+        )
     group.save()
     return out / "particles.pvd"
 
@@ -636,9 +762,18 @@ def write_vtk(out: str | Path, jobs: int = 1, progress: bool = False) -> Path:
 # ---------------------------------------------------------------------------- all
 
 
-def plot_all(out: str | Path, vtk: bool = False, *, formats=("png",), times=None,
-             quantity: str = "speed", jobs: int = 1, movie: bool = False,
-             movie_format: str | None = None, progress: bool | None = None) -> list[Path]:
+def plot_all(
+    out: str | Path,
+    vtk: bool = False,
+    *,
+    formats=("png",),
+    times=None,
+    quantity: str = "speed",
+    jobs: int = 1,
+    movie: bool = False,
+    movie_format: str | None = None,
+    progress: bool | None = None,
+) -> list[Path]:
     """Every figure the run's outputs allow in each of ``formats``; the VTK series with
     ``vtk``; the movie with ``movie``. ``progress``: bars on stderr (None: when it is a
     terminal)."""

@@ -34,11 +34,13 @@ CHUNK_SITES = 1 << 19
 def rotation_matrix(q) -> np.ndarray:
     """Rotation matrix of the unit quaternion (w, x, y, z)."""
     w, x, y, z = q
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-    ])
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
 
 
 @dataclass(frozen=True, eq=False)
@@ -66,8 +68,7 @@ class BodyGeometry:
     @property
     def positions(self) -> np.ndarray:
         """(n, 3) positions wrapped into the box [m]."""
-        lengths = np.array([self.box[0][1] - self.box[0][0], self.box[1][1] - self.box[1][0],
-                            0.0])
+        lengths = np.array([self.box[0][1] - self.box[0][0], self.box[1][1] - self.box[1][0], 0.0])
         return self.unwrapped - self.images * lengths
 
     @property
@@ -126,8 +127,11 @@ class Geometry:
     @property
     def counts(self) -> dict[str, int]:
         """Particles by kind."""
-        counts = {"fluid": self.n_fluid, "wall_bottom": self.n_wall_each,
-                  "wall_top": self.n_wall_each}
+        counts = {
+            "fluid": self.n_fluid,
+            "wall_bottom": self.n_wall_each,
+            "wall_top": self.n_wall_each,
+        }
         if self.bodies:
             counts["bodies"] = sum(b.n_particles for b in self.bodies)
         return counts
@@ -186,8 +190,12 @@ def random_quaternion(rng) -> tuple:
     """Uniformly distributed rotation (Shoemake 1992), as (w, x, y, z)."""
     u1, u2, u3 = rng.random(3)
     a, b = np.sqrt(1.0 - u1), np.sqrt(u1)
-    return (float(a * np.sin(2 * np.pi * u2)), float(a * np.cos(2 * np.pi * u2)),
-            float(b * np.sin(2 * np.pi * u3)), float(b * np.cos(2 * np.pi * u3)))
+    return (
+        float(a * np.sin(2 * np.pi * u2)),
+        float(a * np.cos(2 * np.pi * u2)),
+        float(b * np.sin(2 * np.pi * u3)),
+        float(b * np.cos(2 * np.pi * u3)),
+    )
 
 
 def _place_populations(scene: Scene, geo: Geometry, placed: tuple) -> tuple:
@@ -205,23 +213,42 @@ def _place_populations(scene: Scene, geo: Geometry, placed: tuple) -> tuple:
     index = len(placed)
     for pop in scene.populations:
         volume, n = 0.0, 0
-        while (n < pop.count) if pop.count is not None else (volume < pop.volume_fraction * gap_volume):
+        while (
+            (n < pop.count)
+            if pop.count is not None
+            else (volume < pop.volume_fraction * gap_volume)
+        ):
             values = {k: spec.sample(rng) for k, spec in pop.sizes.items()}
-            half = (tuple(values[k] for k in "abc") if pop.shape == "points"
-                    else _half_axes(pop.shape, values))
+            half = (
+                tuple(values[k] for k in "abc")
+                if pop.shape == "points"
+                else _half_axes(pop.shape, values)
+            )
             q = pop.orientation if pop.orientation is not None else random_quaternion(rng)
             index += 1
-            template = Body(index=index, shape=pop.shape, half_axes=half, center=(0.0, 0.0, 0.0),
-                            orientation=q, density=pop.density, points=pop.points,
-                            points_file=pop.points_file)
+            template = Body(
+                index=index,
+                shape=pop.shape,
+                half_axes=half,
+                center=(0.0, 0.0, 0.0),
+                orientation=q,
+                density=pop.density,
+                points=pop.points,
+                points_file=pop.points_file,
+            )
             reach = max(half) + 1.5 * dx
             if 2.0 * reach >= geo.height:
-                raise SceneError(f"{scene.source}: {pop.label}: a body of half-axes "
-                                 f"{', '.join(f'{h:.4g}' for h in half)} m does not fit in the "
-                                 f"channel of height {geo.height:.4g} m")
+                raise SceneError(
+                    f"{scene.source}: {pop.label}: a body of half-axes "
+                    f"{', '.join(f'{h:.4g}' for h in half)} m does not fit in the "
+                    f"channel of height {geo.height:.4g} m"
+                )
             for attempt in range(scene.placement.max_attempts):
-                centre = (float(rng.uniform(0.0, geo.lx)), float(rng.uniform(0.0, geo.ly)),
-                          float(rng.uniform(reach, geo.height - reach)))
+                centre = (
+                    float(rng.uniform(0.0, geo.lx)),
+                    float(rng.uniform(0.0, geo.ly)),
+                    float(rng.uniform(reach, geo.height - reach)),
+                )
                 candidate = _body_particles(replace(template, center=centre), geo, scene.source)
                 if _clear(candidate, bodies, geo):
                     break
@@ -230,7 +257,8 @@ def _place_populations(scene: Scene, geo: Geometry, placed: tuple) -> tuple:
                     f"{scene.source}: {pop.label}: could not place body {n + 1} of this "
                     f"population ({index} in all) within {scene.placement.max_attempts} random "
                     "tries without coming closer than one lattice spacing to a wall or another "
-                    "body: ask for fewer or smaller bodies, or raise [placement] max_attempts")
+                    "body: ask for fewer or smaller bodies, or raise [placement] max_attempts"
+                )
             bodies.append(candidate)
             volume += 4.0 / 3.0 * np.pi * half[0] * half[1] * half[2]
             n += 1
@@ -245,8 +273,9 @@ def _clear(candidate, bodies, geo: Geometry) -> bool:
     if z.min() - 0.5 * dx < need or geo.height - z.max() - 0.5 * dx < need:
         return False
     lengths = np.array([geo.lx, geo.ly, np.inf])
-    return all(_min_distance(candidate.unwrapped, b.unwrapped, lengths) - dx >= need
-               for b in bodies)
+    return all(
+        _min_distance(candidate.unwrapped, b.unwrapped, lengths) - dx >= need for b in bodies
+    )
 
 
 def _body_particles(body: Body, geo: Geometry, source: str) -> BodyGeometry:
@@ -261,19 +290,22 @@ def _body_particles(body: Body, geo: Geometry, source: str) -> BodyGeometry:
         positions = _lattice_sites_inside(body, rot, center, dx)
         cutoff = OVERLAP_LATTICE * dx
     if len(positions) == 0:
-        raise SceneError(f"{source}: [[bodies]] #{body.index}: {body.label} holds no lattice "
-                         "site: it is smaller than the lattice spacing")
+        raise SceneError(
+            f"{source}: [[bodies]] #{body.index}: {body.label} holds no lattice "
+            "site: it is smaller than the lattice spacing"
+        )
     for axis, length in ((0, geo.lx), (1, geo.ly)):
         span = positions[:, axis].max() - positions[:, axis].min() + dx
         if span + MIN_GAP * dx > length:
-            raise SceneError(f"{source}: [[bodies]] #{body.index}: {body.label} spans "
-                             f"{span:.4g} m along {'xy'[axis]}, too much for the periodic box of "
-                             f"{length:.4g} m (it would touch its own image)")
+            raise SceneError(
+                f"{source}: [[bodies]] #{body.index}: {body.label} spans "
+                f"{span:.4g} m along {'xy'[axis]}, too much for the periodic box of "
+                f"{length:.4g} m (it would touch its own image)"
+            )
     return BodyGeometry(body=body, unwrapped=positions, box=geo.box, overlap_cutoff=cutoff)
 
 
-def _lattice_sites_inside(body: Body, rot: np.ndarray, center: np.ndarray,
-                          dx: float) -> np.ndarray:
+def _lattice_sites_inside(body: Body, rot: np.ndarray, center: np.ndarray, dx: float) -> np.ndarray:
     """Lattice sites inside an ellipsoid, in the order of their (i, j, k) indices.
 
     Only the sites in the rotated ellipsoid's bounding box are tried (its half-widths along
@@ -310,7 +342,8 @@ def _check_clearances(bodies, geo: Geometry, source: str) -> None:
         raise SceneError(
             f"{source}: [[bodies]] #{b.body.index}: {b.body.label} {what} {other}: surface gap "
             f"{gap:.4g} m; bodies must start at least one lattice spacing ({need:.4g} m) from "
-            "walls and other bodies")
+            "walls and other bodies"
+        )
 
     for b in bodies:
         z = b.unwrapped[:, 2]
@@ -318,7 +351,7 @@ def _check_clearances(bodies, geo: Geometry, source: str) -> None:
         refuse_if_close(b, "the top wall", geo.height - z.max() - 0.5 * dx)
     lengths = np.array([geo.lx, geo.ly, np.inf])
     for i, a in enumerate(bodies):
-        for b in bodies[i + 1:]:
+        for b in bodies[i + 1 :]:
             refuse_if_close(a, b.body.label, _min_distance(a.unwrapped, b.unwrapped, lengths) - dx)
 
 
@@ -354,15 +387,14 @@ def _removed_fluid_sites(bodies, geo: Geometry) -> int:
     """Number of fluid lattice sites within a body's overlap cutoff of one of its particles
     (each site counted once), a chunk of particles at a time."""
     dx = geo.spacing
-    offsets = np.stack(np.meshgrid(*(np.arange(-1, 3),) * 3, indexing="ij"),
-                       axis=-1).reshape(-1, 3)
+    offsets = np.stack(np.meshgrid(*(np.arange(-1, 3),) * 3, indexing="ij"), axis=-1).reshape(-1, 3)
     found = []
     per_chunk = max(1, CHUNK_SITES // len(offsets))
     for b in bodies:
         for start in range(0, b.n_particles, per_chunk):
-            points = b.unwrapped[start:start + per_chunk]
+            points = b.unwrapped[start : start + per_chunk]
             base = np.floor(points / dx - 0.5).astype(int)
-            cand = (base[:, None, :] + offsets[None, :, :])
+            cand = base[:, None, :] + offsets[None, :, :]
             dist = np.linalg.norm((cand + 0.5) * dx - points[:, None, :], axis=-1)
             near = cand[dist < b.overlap_cutoff]
             near = near[(near[:, 2] >= 0) & (near[:, 2] < geo.n_layers_fluid)]

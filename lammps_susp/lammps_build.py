@@ -54,20 +54,46 @@ RECORD = "build.json"
 #: from the build's copy of the source, which makes the CUDA build about twice as fast and
 #: its library small enough to carry to a GPU machine.
 KEEP_STYLES = (
-    "atom_vec_atomic", "atom_vec_bond", "atom_vec_molecular", "atom_vec_hybrid",
-    "fix_nve", "fix_nve_noforce", "fix_gravity", "fix_setforce", "fix_property_atom",
-    "fix_momentum", "fix_nh", "fix_nh_sphere", "fix_minimize",
-    "compute_temp", "compute_coord_atom",
-    "pair_hybrid", "pair_hybrid_overlay",
-    "region_block", "region_sphere",
+    "atom_vec_atomic",
+    "atom_vec_bond",
+    "atom_vec_molecular",
+    "atom_vec_hybrid",
+    "fix_nve",
+    "fix_nve_noforce",
+    "fix_gravity",
+    "fix_setforce",
+    "fix_property_atom",
+    "fix_momentum",
+    "fix_nh",
+    "fix_nh_sphere",
+    "fix_minimize",
+    "compute_temp",
+    "compute_coord_atom",
+    "pair_hybrid",
+    "pair_hybrid_overlay",
+    "region_block",
+    "region_sphere",
     "min_cg",
 )
-STYLE_PREFIXES = ("angle_", "atom_vec_", "bond_", "compute_", "dihedral_", "fix_", "improper_",
-                  "min_", "pair_", "region_", "npair_")
+STYLE_PREFIXES = (
+    "angle_",
+    "atom_vec_",
+    "bond_",
+    "compute_",
+    "dihedral_",
+    "fix_",
+    "improper_",
+    "min_",
+    "pair_",
+    "region_",
+    "npair_",
+)
 #: LAMMPS 2026 uses Kokkos 5's name host_mirror_type; Kokkos 4.7 calls it HostMirror
-_MIRROR_PATCH = ("containers/src/Kokkos_UnorderedMap.hpp",
-                 "  using HostMirror =\n      UnorderedMap<Key, Value, host_mirror_space, Hasher, EqualTo>;\n",
-                 "  using host_mirror_type = HostMirror;\n")
+_MIRROR_PATCH = (
+    "containers/src/Kokkos_UnorderedMap.hpp",
+    "  using HostMirror =\n      UnorderedMap<Key, Value, host_mirror_space, Hasher, EqualTo>;\n",
+    "  using host_mirror_type = HostMirror;\n",
+)
 
 
 @dataclass(frozen=True)
@@ -97,8 +123,13 @@ class Build:
     @classmethod
     def from_json(cls, d: dict) -> "Build":
         paths = ("folder", "lmp", "library", "python_dir", "plugin")
-        return cls(**{k: (Path(v) if k in paths else v) for k, v in d.items()
-                      if k in cls.__dataclass_fields__})
+        return cls(
+            **{
+                k: (Path(v) if k in paths else v)
+                for k, v in d.items()
+                if k in cls.__dataclass_fields__
+            }
+        )
 
 
 def cache_root() -> Path:
@@ -124,8 +155,10 @@ def _default_source(what: str) -> Path:
     found = sorted(folder.glob(DEFAULT_ARCHIVES[what])) if folder else []
     if not found:
         where = folder or "$LAMMPS_SUSP_SOURCES, ../shared/sources or ./shared/sources"
-        raise SetupError(f"no {what} source given and no {DEFAULT_ARCHIVES[what]} archive in "
-                         f"{where}: pass --{what}-source DIR|ARCHIVE")
+        raise SetupError(
+            f"no {what} source given and no {DEFAULT_ARCHIVES[what]} archive in "
+            f"{where}: pass --{what}-source DIR|ARCHIVE"
+        )
     return found[-1]
 
 
@@ -135,11 +168,14 @@ def custom_src_dir() -> Path:
     for c in (here / "custom_src", here.parent / "custom_src"):
         if (c / "KOKKOS").is_dir():
             return c
-    raise SetupError(f"the C++ sources of the styles (custom_src/) are not installed with "
-                     f"lammps-susp in {here}: reinstall it (pip install .)")
+    raise SetupError(
+        f"the C++ sources of the styles (custom_src/) are not installed with "
+        f"lammps-susp in {here}: reinstall it (pip install .)"
+    )
 
 
 # ---------------------------------------------------------------- inputs and their digest
+
 
 def _sha256_file(path: Path) -> str:
     h = hashlib.sha256()
@@ -187,13 +223,22 @@ class Request:
 
     def digest(self, tools: dict) -> str:
         parts = {
-            "backend": self.backend, "arch": self.arch, "prune": self.prune,
-            "packages": PACKAGES, "keep": KEEP_STYLES,
+            "backend": self.backend,
+            "arch": self.arch,
+            "prune": self.prune,
+            "packages": PACKAGES,
+            "keep": KEEP_STYLES,
             "lammps": source_digest(self.lammps_source, ("src", "cmake", "lib/kokkos")),
-            "kokkos": (source_digest(self.kokkos_source, ("core", "containers", "algorithms",
-                                                          "simd", "cmake", "CMakeLists.txt"))
-                       if self.kokkos_source else None),
-            "tools": tools, "python": platform.python_version(),
+            "kokkos": (
+                source_digest(
+                    self.kokkos_source,
+                    ("core", "containers", "algorithms", "simd", "cmake", "CMakeLists.txt"),
+                )
+                if self.kokkos_source
+                else None
+            ),
+            "tools": tools,
+            "python": platform.python_version(),
         }
         return hashlib.sha256(json.dumps(parts, sort_keys=True).encode()).hexdigest()[:16]
 
@@ -202,8 +247,12 @@ def cuda_root(nvcc: str | Path | None = None) -> Path | None:
     """The CUDA toolkit's folder (with lib64/libcudart.so*): $CUDA_HOME, $CUDA_PATH, the folder
     above nvcc's bin/ (nvcc may be a wrapper script elsewhere on PATH), /usr/local/cuda."""
     nvcc = nvcc or shutil.which("nvcc")
-    candidates = [os.environ.get("CUDA_HOME"), os.environ.get("CUDA_PATH"),
-                  Path(nvcc).resolve().parent.parent if nvcc else None, "/usr/local/cuda"]
+    candidates = [
+        os.environ.get("CUDA_HOME"),
+        os.environ.get("CUDA_PATH"),
+        Path(nvcc).resolve().parent.parent if nvcc else None,
+        "/usr/local/cuda",
+    ]
     for c in candidates:
         if c and any((Path(c) / "lib64").glob("libcudart.so*")):
             return Path(c).resolve()
@@ -224,25 +273,34 @@ def _check_tools(backend: str) -> dict:
         missing.append("the mpich wheel's mpicxx (pip install mpich)")
     nvcc = None
     if backend == "cuda":
-        nvcc = shutil.which("nvcc") or (Path(os.environ.get("CUDA_HOME", "/usr/local/cuda"))
-                                        / "bin" / "nvcc")
+        nvcc = shutil.which("nvcc") or (
+            Path(os.environ.get("CUDA_HOME", "/usr/local/cuda")) / "bin" / "nvcc"
+        )
         if not Path(nvcc).exists():
             missing.append("nvcc of the CUDA toolkit (on PATH, or set CUDA_HOME)")
             nvcc = None
     if missing:
         raise SetupError("cannot build LAMMPS with KOKKOS: missing " + "; ".join(missing))
-    tools = {"cmake": _tool_version([cmake, "--version"]), "cxx": _tool_version([cxx, "--version"]),
-             "mpich": _env.mpich_version()}
+    tools = {
+        "cmake": _tool_version([cmake, "--version"]),
+        "cxx": _tool_version([cxx, "--version"]),
+        "mpich": _env.mpich_version(),
+    }
     if nvcc:
         out = subprocess.run([str(nvcc), "--version"], capture_output=True, text=True).stdout
         tools["nvcc"] = next((ln for ln in out.splitlines() if "release" in ln), out.strip())
-    tools["_paths"] = {"cmake": cmake, "cxx": cxx, "mpicxx": str(mpicxx),
-                       "nvcc": str(Path(nvcc).resolve()) if nvcc else None,
-                       "ninja": shutil.which("ninja")}
+    tools["_paths"] = {
+        "cmake": cmake,
+        "cxx": cxx,
+        "mpicxx": str(mpicxx),
+        "nvcc": str(Path(nvcc).resolve()) if nvcc else None,
+        "ninja": shutil.which("ninja"),
+    }
     return tools
 
 
 # ---------------------------------------------------------------- preparing the source
+
 
 def _unpack(archive: Path, dest: Path) -> Path:
     """Unpack an archive into dest; returns the single top folder (or dest)."""
@@ -258,12 +316,18 @@ def _unpack(archive: Path, dest: Path) -> Path:
 def _copy_lammps_tree(src: Path, dest: Path) -> None:
     """The parts of a LAMMPS tree a build reads (not examples, potentials, docs)."""
     if not (src / "cmake" / "CMakeLists.txt").exists() or not (src / "src" / "KOKKOS").is_dir():
-        raise SetupError(f"{src} is not a LAMMPS source tree with the KOKKOS package "
-                         f"(no cmake/CMakeLists.txt or src/KOKKOS)")
+        raise SetupError(
+            f"{src} is not a LAMMPS source tree with the KOKKOS package "
+            f"(no cmake/CMakeLists.txt or src/KOKKOS)"
+        )
     for part in ("cmake", "src", "python", "third_party", "lib/kokkos"):
         if (src / part).exists():
-            shutil.copytree(src / part, dest / part, symlinks=True,
-                            ignore=shutil.ignore_patterns("*.o", "Obj_*", "__pycache__"))
+            shutil.copytree(
+                src / part,
+                dest / part,
+                symlinks=True,
+                ignore=shutil.ignore_patterns("*.o", "Obj_*", "__pycache__"),
+            )
     for name in ("LICENSE", "README"):
         if (src / name).exists():
             shutil.copy2(src / name, dest / name)
@@ -273,21 +337,30 @@ def prepare_source(req: Request, dest: Path) -> None:
     """LAMMPS with Kokkos as lib/kokkos in dest, patched and pruned as needed."""
     with tempfile.TemporaryDirectory(dir=dest.parent) as tmp:
         tmp = Path(tmp)
-        root = _unpack(req.lammps_source, tmp / "lammps") if req.lammps_source.is_file() \
+        root = (
+            _unpack(req.lammps_source, tmp / "lammps")
+            if req.lammps_source.is_file()
             else req.lammps_source
+        )
         _copy_lammps_tree(root, dest)
         if req.kokkos_source is not None:
-            kroot = _unpack(req.kokkos_source, tmp / "kokkos") if req.kokkos_source.is_file() \
+            kroot = (
+                _unpack(req.kokkos_source, tmp / "kokkos")
+                if req.kokkos_source.is_file()
                 else req.kokkos_source
+            )
             if not (kroot / "core" / "src" / "Kokkos_Core.hpp").exists():
-                raise SetupError(f"{req.kokkos_source} is not a Kokkos source tree (no "
-                                 f"core/src/Kokkos_Core.hpp)")
+                raise SetupError(
+                    f"{req.kokkos_source} is not a Kokkos source tree (no core/src/Kokkos_Core.hpp)"
+                )
             if (dest / "lib" / "kokkos").exists():
                 shutil.rmtree(dest / "lib" / "kokkos")
             shutil.copytree(kroot, dest / "lib" / "kokkos", symlinks=True)
     if not (dest / "lib" / "kokkos" / "core").is_dir():
-        raise SetupError(f"no Kokkos source: {req.lammps_source} has no lib/kokkos; pass "
-                         f"--kokkos-source DIR|ARCHIVE")
+        raise SetupError(
+            f"no Kokkos source: {req.lammps_source} has no lib/kokkos; pass "
+            f"--kokkos-source DIR|ARCHIVE"
+        )
     _patch_kokkos(dest)
     if req.prune:
         removed = prune_kokkos_styles(dest / "src" / "KOKKOS")
@@ -298,8 +371,10 @@ def _patch_kokkos(tree: Path) -> bool:
     """Give Kokkos 4's UnorderedMap the alias of Kokkos 5 that this LAMMPS uses; True when
     the patch was needed."""
     rel, anchor, line = _MIRROR_PATCH
-    uses_new_name = any("host_mirror_type" in p.read_text(errors="replace")
-                        for p in (tree / "src" / "KOKKOS").glob("*.h"))
+    uses_new_name = any(
+        "host_mirror_type" in p.read_text(errors="replace")
+        for p in (tree / "src" / "KOKKOS").glob("*.h")
+    )
     path = tree / "lib" / "kokkos" / rel
     if not uses_new_name or not path.exists():
         return False
@@ -307,8 +382,10 @@ def _patch_kokkos(tree: Path) -> bool:
     if "using host_mirror_type" in text:
         return False
     if anchor not in text:
-        raise SetupError(f"{path}: Kokkos lacks 'host_mirror_type', which this LAMMPS uses, and "
-                         f"the alias cannot be added (unexpected file): use Kokkos >= 5.0 or 4.7")
+        raise SetupError(
+            f"{path}: Kokkos lacks 'host_mirror_type', which this LAMMPS uses, and "
+            f"the alias cannot be added (unexpected file): use Kokkos >= 5.0 or 4.7"
+        )
     path.write_text(text.replace(anchor, anchor + line))
     return True
 
@@ -344,21 +421,33 @@ def prune_kokkos_styles(kokkos_dir: Path) -> list[str]:
 
 # ---------------------------------------------------------------- configure and build
 
+
 def _cuda_driver_stub(folder: Path, cxx: str) -> Path:
     """A libcuda.so.1 defining the driver functions Kokkos calls, for linking on a machine
     without the NVIDIA driver; the real driver takes its place where the build runs (the stub
     is deleted once the build is linked, so that nothing finds it at run time)."""
     folder.mkdir(parents=True, exist_ok=True)
     src = folder / "cuda_stub.c"
-    names = ["cuStreamGetCtx", "cuCtxPushCurrent", "cuCtxGetDevice", "cuCtxPopCurrent",
-             "cuGetProcAddress", "cuDriverGetVersion", "cuInit"]
-    body = "".join(f"int {n}(void) {{ return 999; }}\nint {n}_v2(void) {{ return 999; }}\n"
-                   for n in names)
+    names = [
+        "cuStreamGetCtx",
+        "cuCtxPushCurrent",
+        "cuCtxGetDevice",
+        "cuCtxPopCurrent",
+        "cuGetProcAddress",
+        "cuDriverGetVersion",
+        "cuInit",
+    ]
+    body = "".join(
+        f"int {n}(void) {{ return 999; }}\nint {n}_v2(void) {{ return 999; }}\n" for n in names
+    )
     src.write_text("/* link-time stand-in for libcuda.so.1; never loaded at run time */\n" + body)
     lib = folder / "libcuda.so"
     cc = shutil.which("cc") or shutil.which("gcc") or cxx
-    subprocess.run([cc, "-shared", "-fPIC", "-Wl,-soname,libcuda.so.1", "-x", "c", str(src),
-                    "-o", str(lib)], check=True, capture_output=True)
+    subprocess.run(
+        [cc, "-shared", "-fPIC", "-Wl,-soname,libcuda.so.1", "-x", "c", str(src), "-o", str(lib)],
+        check=True,
+        capture_output=True,
+    )
     # the linker looks for the soname when it links lmp against liblammps (-rpath-link)
     shutil.copy2(lib, folder / "libcuda.so.1")
     return lib
@@ -367,24 +456,35 @@ def _cuda_driver_stub(folder: Path, cxx: str) -> Path:
 def cmake_options(req: Request, source: Path, tools: dict, stub: Path | None) -> list[str]:
     paths = tools["_paths"]
     opts = [f"-DPKG_{p}=on" for p in PACKAGES] + [
-        "-DBUILD_MPI=on", f"-DMPI_CXX_COMPILER={paths['mpicxx']}",
-        "-DBUILD_SHARED_LIBS=on", "-DCMAKE_BUILD_TYPE=Release", "-DBUILD_OMP=on",
-        "-DCMAKE_EXPORT_COMPILE_COMMANDS=on", "-DKokkos_ENABLE_SERIAL=on",
-        "-DKokkos_ENABLE_DEPRECATION_WARNINGS=off", "-DCMAKE_CXX_STANDARD=20",
+        "-DBUILD_MPI=on",
+        f"-DMPI_CXX_COMPILER={paths['mpicxx']}",
+        "-DBUILD_SHARED_LIBS=on",
+        "-DCMAKE_BUILD_TYPE=Release",
+        "-DBUILD_OMP=on",
+        "-DCMAKE_EXPORT_COMPILE_COMMANDS=on",
+        "-DKokkos_ENABLE_SERIAL=on",
+        "-DKokkos_ENABLE_DEPRECATION_WARNINGS=off",
+        "-DCMAKE_CXX_STANDARD=20",
     ]
     if req.backend == "openmp":
         opts += ["-DKokkos_ENABLE_OPENMP=on", f"-DCMAKE_CXX_COMPILER={paths['cxx']}"]
     else:
         root = cuda_root(paths["nvcc"])
-        opts += ["-DKokkos_ENABLE_CUDA=on", f"-DKokkos_ARCH_{req.arch}=on",
-                 f"-DCMAKE_CXX_COMPILER={source / 'lib/kokkos/bin/nvcc_wrapper'}"]
+        opts += [
+            "-DKokkos_ENABLE_CUDA=on",
+            f"-DKokkos_ARCH_{req.arch}=on",
+            f"-DCMAKE_CXX_COMPILER={source / 'lib/kokkos/bin/nvcc_wrapper'}",
+        ]
         if root is not None:
             opts.append(f"-DCUDAToolkit_ROOT={root}")
         if stub is not None:
             # -rpath-link: found at link time, not recorded in the binaries
             link = f"-Wl,-rpath-link,{stub.parent}"
-            opts += [f"-DCUDA_cuda_driver_LIBRARY={stub}", f"-DCMAKE_EXE_LINKER_FLAGS={link}",
-                     f"-DCMAKE_SHARED_LINKER_FLAGS={link}"]
+            opts += [
+                f"-DCUDA_cuda_driver_LIBRARY={stub}",
+                f"-DCMAKE_EXE_LINKER_FLAGS={link}",
+                f"-DCMAKE_SHARED_LINKER_FLAGS={link}",
+            ]
     if paths.get("ninja"):
         opts += ["-G", "Ninja"]
     return opts
@@ -405,8 +505,15 @@ class _ProgressLog:
         with open(self.log_path, "a", encoding="utf-8", errors="replace") as logf:
             logf.write(f"\n$ {shlex.join(cmd)}\n")
             logf.flush()
-            proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                    env=env, cwd=cwd, text=True, errors="replace")
+            proc = subprocess.Popen(
+                cmd,
+                stdout=subprocess.PIPE,
+                stderr=subprocess.STDOUT,
+                env=env,
+                cwd=cwd,
+                text=True,
+                errors="replace",
+            )
             assert proc.stdout is not None
             for line in proc.stdout:
                 logf.write(line)
@@ -425,8 +532,9 @@ class _ProgressLog:
             if self.bar is None:
                 from tqdm import tqdm
 
-                self.bar = tqdm(total=n, desc=self.label, unit=" step", file=sys.stderr,
-                                dynamic_ncols=True)
+                self.bar = tqdm(
+                    total=n, desc=self.label, unit=" step", file=sys.stderr, dynamic_ncols=True
+                )
             self.bar.total = n
             self.bar.n = k
             self.bar.refresh()
@@ -434,8 +542,9 @@ class _ProgressLog:
             tenth = 10 * k // n
             if tenth != self.last_tenth:
                 self.last_tenth = tenth
-                print(f"{self.label}: {k}/{n} steps ({100 * k // n} %)", file=sys.stderr,
-                      flush=True)
+                print(
+                    f"{self.label}: {k}/{n} steps ({100 * k // n} %)", file=sys.stderr, flush=True
+                )
 
     def close(self) -> None:
         if self.bar is not None:
@@ -449,7 +558,7 @@ _ERROR_LINE = re.compile(r"\berror:|\bError:|CMake Error|undefined reference|fat
 def _fail(what: str, log_path: Path) -> SetupError:
     """The failure with the first error line the tools printed since the last command."""
     text = log_path.read_text(errors="replace") if log_path.exists() else ""
-    lines = text[text.rfind("\n$ "):].splitlines() if "\n$ " in text else text.splitlines()
+    lines = text[text.rfind("\n$ ") :].splitlines() if "\n$ " in text else text.splitlines()
     failed = next((k for k, ln in enumerate(lines) if ln.startswith("FAILED:")), 0)
     errs = [ln for ln in lines[failed:] if _ERROR_LINE.search(ln)]
     hint = (errs[0] if errs else (lines[-1] if lines else "")).strip()
@@ -465,30 +574,39 @@ def _build_env(tools: dict) -> dict:
     lib = _env.mpi_library()
     if lib is not None:  # lmp links to the mpich wheel's libmpi
         env["LD_LIBRARY_PATH"] = os.pathsep.join(
-            [str(lib.parent)] + [p for p in env.get("LD_LIBRARY_PATH", "").split(os.pathsep) if p])
+            [str(lib.parent)] + [p for p in env.get("LD_LIBRARY_PATH", "").split(os.pathsep) if p]
+        )
     return env
 
 
 def _lammps_version(source: Path) -> str:
-    text = (source / "src" / "version.h").read_text(errors="replace") \
-        if (source / "src" / "version.h").exists() else ""
+    text = (
+        (source / "src" / "version.h").read_text(errors="replace")
+        if (source / "src" / "version.h").exists()
+        else ""
+    )
     m = re.search(r'LAMMPS_VERSION\s+"([^"]+)"', text)
     return m.group(1) if m else "unknown"
 
 
-def _resolve(backend: str, arch: str | None, lammps_source, kokkos_source, jobs: int | None,
-             prune: bool) -> tuple[Request, dict, str, Path]:
+def _resolve(
+    backend: str, arch: str | None, lammps_source, kokkos_source, jobs: int | None, prune: bool
+) -> tuple[Request, dict, str, Path]:
     """The request with its defaults, the tools, the inputs' digest and the build's folder."""
     if backend not in BACKENDS:
         raise SetupError(f"unknown KOKKOS backend {backend!r} (allowed: {', '.join(BACKENDS)})")
     if backend == "cuda":
         arch = (arch or "HOPPER90").upper()
         if not re.fullmatch(r"[A-Z]+[0-9]+[A-Z]?", arch):
-            raise SetupError(f"--arch must be a Kokkos GPU architecture such as HOPPER90, "
-                             f"AMPERE80 or ADA89, got {arch!r}")
+            raise SetupError(
+                f"--arch must be a Kokkos GPU architecture such as HOPPER90, "
+                f"AMPERE80 or ADA89, got {arch!r}"
+            )
     elif arch:
         raise SetupError("--arch is for --kokkos cuda (the OpenMP build runs on any x86-64 CPU)")
-    lsrc = Path(lammps_source).expanduser().resolve() if lammps_source else _default_source("lammps")
+    lsrc = (
+        Path(lammps_source).expanduser().resolve() if lammps_source else _default_source("lammps")
+    )
     if not lsrc.exists():
         raise SetupError(f"LAMMPS source {lsrc} does not exist")
     if kokkos_source:
@@ -505,11 +623,16 @@ def _resolve(backend: str, arch: str | None, lammps_source, kokkos_source, jobs:
     return req, tools, key, cache_root() / f"kokkos-{backend}-{key}"
 
 
-def cached_build(backend: str, *, arch: str | None = None, lammps_source=None,
-                 kokkos_source=None, prune: bool = True) -> Build | None:
+def cached_build(
+    backend: str,
+    *,
+    arch: str | None = None,
+    lammps_source=None,
+    kokkos_source=None,
+    prune: bool = True,
+) -> Build | None:
     """The finished build of these inputs in the cache, or None (nothing is built)."""
-    _req, _tools, _key, folder = _resolve(backend, arch, lammps_source, kokkos_source, None,
-                                          prune)
+    _req, _tools, _key, folder = _resolve(backend, arch, lammps_source, kokkos_source, None, prune)
     record = folder / RECORD
     if not record.exists():
         return None
@@ -517,9 +640,17 @@ def cached_build(backend: str, *, arch: str | None = None, lammps_source=None,
     return found if found.library.exists() else None
 
 
-def build(backend: str, *, arch: str | None = None, lammps_source: str | Path | None = None,
-          kokkos_source: str | Path | None = None, jobs: int | None = None,
-          prune: bool = True, progress: bool = True, plugin_only: bool = False) -> Build:
+def build(
+    backend: str,
+    *,
+    arch: str | None = None,
+    lammps_source: str | Path | None = None,
+    kokkos_source: str | Path | None = None,
+    jobs: int | None = None,
+    prune: bool = True,
+    progress: bool = True,
+    plugin_only: bool = False,
+) -> Build:
     """Build (or find in the cache) LAMMPS with KOKKOS for ``backend`` ('openmp' or 'cuda',
     with the Kokkos ``arch`` such as 'HOPPER90') and the project's plugin; returns the build.
 
@@ -536,13 +667,15 @@ def build(backend: str, *, arch: str | None = None, lammps_source: str | Path | 
     if plugin_only:
         if not record.exists():
             raise SetupError(f"no finished build in {folder} to add the plugin to")
-        return _ensure_plugin(Build.from_json(json.loads(record.read_text())), tools, progress,
-                              force=True)
+        return _ensure_plugin(
+            Build.from_json(json.loads(record.read_text())), tools, progress, force=True
+        )
 
     folder.mkdir(parents=True, exist_ok=True)
     log_path = folder / "build.log"
-    log_path.write_text(f"lammps-susp build-lammps --kokkos {backend}: "
-                        f"{time.strftime('%Y-%m-%d %H:%M:%S')}\n")
+    log_path.write_text(
+        f"lammps-susp build-lammps --kokkos {backend}: {time.strftime('%Y-%m-%d %H:%M:%S')}\n"
+    )
     seconds: dict = {}
     source, build_dir = folder / "source", folder / "build"
     t0 = time.perf_counter()
@@ -557,13 +690,17 @@ def build(backend: str, *, arch: str | None = None, lammps_source: str | Path | 
             raise
         (source / ".prepared").write_text(key)
     seconds["source"] = round(time.perf_counter() - t0, 1)
-    stub = _cuda_driver_stub(folder / "cuda-stub", tools["_paths"]["cxx"]) \
-        if backend == "cuda" and not _has_cuda_driver() else None
+    stub = (
+        _cuda_driver_stub(folder / "cuda-stub", tools["_paths"]["cxx"])
+        if backend == "cuda" and not _has_cuda_driver()
+        else None
+    )
     env = _build_env(tools)
     runner = _ProgressLog(log_path, f"LAMMPS {backend}", progress)
     t0 = time.perf_counter()
-    cmd = ["cmake", "-S", str(source / "cmake"), "-B", str(build_dir)] + \
-        cmake_options(req, source, tools, stub)
+    cmd = ["cmake", "-S", str(source / "cmake"), "-B", str(build_dir)] + cmake_options(
+        req, source, tools, stub
+    )
     if runner.run(cmd, env) != 0:
         raise _fail("configuring LAMMPS (cmake)", log_path)
     seconds["configure"] = round(time.perf_counter() - t0, 1)
@@ -577,20 +714,35 @@ def build(backend: str, *, arch: str | None = None, lammps_source: str | Path | 
     python_dir = folder / "python"
     if python_dir.exists():
         shutil.rmtree(python_dir)
-    shutil.copytree(source / "python" / "lammps", python_dir / "lammps",
-                    ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copytree(
+        source / "python" / "lammps",
+        python_dir / "lammps",
+        ignore=shutil.ignore_patterns("__pycache__"),
+    )
     shutil.copy2(library, python_dir / "lammps" / library.name)
     devices = _kokkos_devices(build_dir)
-    result = Build(folder=folder, backend=backend, arch=arch,
-                   lammps_version=_lammps_version(source), lmp=build_dir / "lmp",
-                   library=python_dir / "lammps" / library.name, python_dir=python_dir,
-                   plugin=folder / "plugin" / PLUGIN_NAME, kokkos_devices=devices,
-                   seconds=seconds,
-                   inputs={"lammps_source": str(lsrc), "kokkos_source": str(ksrc) if ksrc else
-                           None, "key": key, "tools": {k: v for k, v in tools.items()
-                                                       if k != "_paths"},
-                           "jobs": req.jobs, "prune": prune,
-                           "date": time.strftime("%Y-%m-%d"), "machine": platform.node()})
+    result = Build(
+        folder=folder,
+        backend=backend,
+        arch=arch,
+        lammps_version=_lammps_version(source),
+        lmp=build_dir / "lmp",
+        library=python_dir / "lammps" / library.name,
+        python_dir=python_dir,
+        plugin=folder / "plugin" / PLUGIN_NAME,
+        kokkos_devices=devices,
+        seconds=seconds,
+        inputs={
+            "lammps_source": str(lsrc),
+            "kokkos_source": str(ksrc) if ksrc else None,
+            "key": key,
+            "tools": {k: v for k, v in tools.items() if k != "_paths"},
+            "jobs": req.jobs,
+            "prune": prune,
+            "date": time.strftime("%Y-%m-%d"),
+            "machine": platform.node(),
+        },
+    )
     result = _ensure_plugin(result, tools, progress, force=True)
     record.write_text(json.dumps(result.to_json(), indent=2))
     return result
@@ -605,12 +757,16 @@ def _has_cuda_driver() -> bool:
 def _kokkos_devices(build_dir: Path) -> str:
     cache = build_dir / "CMakeCache.txt"
     text = cache.read_text(errors="replace") if cache.exists() else ""
-    devs = [d for d in ("CUDA", "OPENMP", "SERIAL")
-            if re.search(rf"^Kokkos_ENABLE_{d}:BOOL=(ON|on|1|TRUE)", text, re.M)]
+    devs = [
+        d
+        for d in ("CUDA", "OPENMP", "SERIAL")
+        if re.search(rf"^Kokkos_ENABLE_{d}:BOOL=(ON|on|1|TRUE)", text, re.M)
+    ]
     return ",".join(devs)
 
 
 # ---------------------------------------------------------------- the plugin
+
 
 def _plugin_sources() -> tuple[list[Path], list[Path], Path]:
     src = custom_src_dir()
@@ -667,28 +823,56 @@ def _ensure_plugin(b: Build, tools: dict, progress: bool, force: bool = False) -
     cpu, kk, src = _plugin_sources()
     digest = _plugin_digest(src, " ".join(command))
     stamp = b.plugin.parent / "plugin.json"
-    if not force and b.plugin.exists() and stamp.exists() and \
-            json.loads(stamp.read_text()).get("digest") == digest:
+    if (
+        not force
+        and b.plugin.exists()
+        and stamp.exists()
+        and json.loads(stamp.read_text()).get("digest") == digest
+    ):
         return b
     out = b.plugin.parent
     out.mkdir(parents=True, exist_ok=True)
     flags, defs = _split_command(command)
-    ours = ["-DLMP_PLUGIN", f"-DSUSP_LAMMPS_VERSION=\"{b.lammps_version}\"", f"-I{src}",
-            f"-I{src / 'KOKKOS'}"]
+    ours = [
+        "-DLMP_PLUGIN",
+        f'-DSUSP_LAMMPS_VERSION="{b.lammps_version}"',
+        f"-I{src}",
+        f"-I{src / 'KOKKOS'}",
+    ]
     cxx = tools["_paths"]["cxx"]
     objs = out / "obj"
     objs.mkdir(exist_ok=True)
     jobs: list[list[str]] = []
     for p in cpu:  # the CPU styles: plain host compiler, the build's defines and includes
-        jobs.append([cxx, "-std=c++20", "-O3", "-fPIC", "-fopenmp", "-fno-math-errno", *defs,
-                     *ours, "-c", str(p), "-o", str(objs / (p.stem + ".o"))])
+        jobs.append(
+            [
+                cxx,
+                "-std=c++20",
+                "-O3",
+                "-fPIC",
+                "-fopenmp",
+                "-fno-math-errno",
+                *defs,
+                *ours,
+                "-c",
+                str(p),
+                "-o",
+                str(objs / (p.stem + ".o")),
+            ]
+        )
     for p in kk:  # the KOKKOS styles: exactly LAMMPS's own KOKKOS command
         jobs.append([*flags, *ours, "-c", str(p), "-o", str(objs / (p.stem + ".o"))])
     log_path = b.folder / "build.log"
     t0 = time.perf_counter()
     _run_parallel(jobs, log_path, os.cpu_count() or 1, progress, _build_env(tools), build_dir)
-    link = [flags[0], "-shared", "-o", str(b.plugin), *[str(objs / (p.stem + ".o"))
-                                                         for p in cpu + kk], "-fopenmp"]
+    link = [
+        flags[0],
+        "-shared",
+        "-o",
+        str(b.plugin),
+        *[str(objs / (p.stem + ".o")) for p in cpu + kk],
+        "-fopenmp",
+    ]
     with open(log_path, "a") as logf:
         logf.write(f"\n$ {shlex.join(link)}\n")
         proc = subprocess.run(link, stdout=logf, stderr=subprocess.STDOUT, env=_build_env(tools))
@@ -699,8 +883,9 @@ def _ensure_plugin(b: Build, tools: dict, progress: bool, force: bool = False) -
     return b
 
 
-def _run_parallel(jobs: list[list[str]], log_path: Path, n: int, progress: bool, env: dict,
-                  cwd: Path):
+def _run_parallel(
+    jobs: list[list[str]], log_path: Path, n: int, progress: bool, env: dict, cwd: Path
+):
     """Run compiler commands n at a time; SetupError at the first failure."""
     running: list[tuple[subprocess.Popen, list[str], object]] = []
     done = 0
@@ -711,8 +896,15 @@ def _run_parallel(jobs: list[list[str]], log_path: Path, n: int, progress: bool,
             while pending and len(running) < n:
                 cmd = pending.pop(0)
                 tmp = tempfile.TemporaryFile(mode="w+")
-                running.append((subprocess.Popen(cmd, stdout=tmp, stderr=subprocess.STDOUT,
-                                                 env=env, cwd=cwd), cmd, tmp))
+                running.append(
+                    (
+                        subprocess.Popen(
+                            cmd, stdout=tmp, stderr=subprocess.STDOUT, env=env, cwd=cwd
+                        ),
+                        cmd,
+                        tmp,
+                    )
+                )
             for item in list(running):
                 proc, cmd, tmp = item
                 if proc.poll() is None:
@@ -735,6 +927,7 @@ def _run_parallel(jobs: list[list[str]], log_path: Path, n: int, progress: bool,
 
 
 # ---------------------------------------------------------------- finding a build
+
 
 def find_builds(backend: str | None = None) -> list[Build]:
     """Finished builds in the cache, newest first."""
@@ -762,6 +955,8 @@ def find_build(folder: str | Path | None = None, backend: str | None = None) -> 
     builds = find_builds(backend)
     if not builds:
         what = f"--kokkos {backend}" if backend else "--kokkos openmp (or cuda)"
-        raise SetupError(f"no KOKKOS build of LAMMPS in {cache_root()}: make one with "
-                         f"'lammps-susp build-lammps {what}'")
+        raise SetupError(
+            f"no KOKKOS build of LAMMPS in {cache_root()}: make one with "
+            f"'lammps-susp build-lammps {what}'"
+        )
     return builds[0]

@@ -71,8 +71,11 @@ class Estimate:
 
     @property
     def memory_bytes(self) -> float:
-        return (BASE_BYTES + BYTES_PER_PARTICLE * self.particles
-                + BUILD_BYTES_PER_BODY_PARTICLE * self.bodies)
+        return (
+            BASE_BYTES
+            + BYTES_PER_PARTICLE * self.particles
+            + BUILD_BYTES_PER_BODY_PARTICLE * self.bodies
+        )
 
 
 def _ellipsoid_particles(half_axes, dx: float) -> float:
@@ -89,8 +92,11 @@ def estimate(scene) -> Estimate:
     walls = 2.0 * nx * ny * WALL_LAYERS
     counts = []
     for body in scene.bodies:
-        counts.append(float(len(body.points)) if body.shape == "points"
-                      else _ellipsoid_particles(body.half_axes, dx))
+        counts.append(
+            float(len(body.points))
+            if body.shape == "points"
+            else _ellipsoid_particles(body.half_axes, dx)
+        )
     bodies = sum(counts)
     largest = max(counts, default=0.0)
     for pop in scene.populations:
@@ -141,5 +147,6 @@ def check_size(scene) -> Estimate:
             f"memory ({est.particles:.3g} particles: fluid {est.fluid:.3g}, walls "
             f"{est.walls:.3g}, bodies {est.bodies:.3g}; about {BYTES_PER_PARTICLE} bytes each), "
             f"more than this machine's {gigabytes(machine)}: lower [domain] resolution or the "
-            "box, or pass --ignore-limits")
+            "box, or pass --ignore-limits"
+        )
     return est

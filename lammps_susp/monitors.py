@@ -31,19 +31,41 @@ SOLID_FRACTION_LIMIT = 0.6
 def monitors(plan: Plan) -> list[dict]:
     """Name, LAMMPS variable, limit and description of each monitor of a plan."""
     items = [
-        {"name": "non-finite values", "variable": "monitor_nonfinite", "limit": 0.0,
-         "what": "positions or velocities that are NaN or infinite"},
-        {"name": "density deviation", "variable": "monitor_density", "limit": DENSITY_LIMIT,
-         "what": "largest |rho/rho0 - 1| of the fluid"},
-        {"name": "speed", "variable": "monitor_mach", "limit": MACH_LIMIT,
-         "what": "largest fluid speed over the speed of sound"},
-        {"name": "fluid in a solid", "variable": "monitor_in_solid", "limit": 0.0,
-         "what": f"fluid particles inside a wall or a body (solid fraction above "
-                 f"{SOLID_FRACTION_LIMIT})"},
+        {
+            "name": "non-finite values",
+            "variable": "monitor_nonfinite",
+            "limit": 0.0,
+            "what": "positions or velocities that are NaN or infinite",
+        },
+        {
+            "name": "density deviation",
+            "variable": "monitor_density",
+            "limit": DENSITY_LIMIT,
+            "what": "largest |rho/rho0 - 1| of the fluid",
+        },
+        {
+            "name": "speed",
+            "variable": "monitor_mach",
+            "limit": MACH_LIMIT,
+            "what": "largest fluid speed over the speed of sound",
+        },
+        {
+            "name": "fluid in a solid",
+            "variable": "monitor_in_solid",
+            "limit": 0.0,
+            "what": f"fluid particles inside a wall or a body (solid fraction above "
+            f"{SOLID_FRACTION_LIMIT})",
+        },
     ]
     if plan.geometry.bodies:
-        items.append({"name": "overlapping bodies", "variable": "monitor_overlap",
-                      "limit": 0.0, "what": "particles of two bodies within half their spacing"})
+        items.append(
+            {
+                "name": "overlapping bodies",
+                "variable": "monitor_overlap",
+                "limit": 0.0,
+                "what": "particles of two bodies within half their spacing",
+            }
+        )
     return items
 
 

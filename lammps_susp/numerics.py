@@ -146,26 +146,37 @@ def sound_speed(scene: Scene) -> tuple[float, str]:
     }
     reason = max(candidates, key=candidates.get)
     if candidates[reason] <= 0.0:
-        raise SceneError(f"{scene.source}: [fluid] sound_speed must be given: nothing moves the "
-                         "fluid (walls at rest, no body force), so no velocity sets it")
+        raise SceneError(
+            f"{scene.source}: [fluid] sound_speed must be given: nothing moves the "
+            "fluid (walls at rest, no body force), so no velocity sets it"
+        )
     c = math.sqrt(candidates[reason])
-    _require_ordinary(scene, "the speed of sound", c, f"from the {reason} criterion",
-                      "give [fluid] sound_speed or values of ordinary proportions")
+    _require_ordinary(
+        scene,
+        "the speed of sound",
+        c,
+        f"from the {reason} criterion",
+        "give [fluid] sound_speed or values of ordinary proportions",
+    )
     return c, reason
 
 
-def _require_ordinary(scene: Scene, what: str, value: float, origin: str, remedy: str,
-                      zero_ok: bool = False) -> None:
+def _require_ordinary(
+    scene: Scene, what: str, value: float, origin: str, remedy: str, zero_ok: bool = False
+) -> None:
     """SceneError unless a derived value is finite and positive (or 0 where allowed): values
     each inside the scene's bounds can still combine beyond double precision."""
     if math.isfinite(value) and (value > 0.0 or (zero_ok and value == 0.0)):
         return
-    raise SceneError(f"{scene.source}: {what} {origin} comes out as {value!r}: the scene's "
-                     f"values are too far apart to compute with; {remedy}")
+    raise SceneError(
+        f"{scene.source}: {what} {origin} comes out as {value!r}: the scene's "
+        f"values are too far apart to compute with; {remedy}"
+    )
 
 
-def time_step_limits(geometry: Geometry, c: float, rho0: float, mu: float,
-                     g: float) -> dict[str, float]:
+def time_step_limits(
+    geometry: Geometry, c: float, rho0: float, mu: float, g: float
+) -> dict[str, float]:
     """The three terms of eq. 26 [s]."""
     h = geometry.smoothing_length
     limits = {
@@ -194,40 +205,60 @@ def choose_numerics(scene: Scene, geometry: Geometry) -> Numerics:
     if p0 is None:
         head = fluid.density * abs(scene.body_force[2]) * scene.domain.height
         p0 = max(BACKGROUND_PRESSURE_FACTOR * fluid.density * c * c, head)
-        _require_ordinary(scene, "the background pressure", p0,
-                          "0.05 rho0 c^2 (or rho0 |g_z| H)",
-                          "give [fluid] background_pressure or a smaller sound speed",
-                          zero_ok=True)
+        _require_ordinary(
+            scene,
+            "the background pressure",
+            p0,
+            "0.05 rho0 c^2 (or rho0 |g_z| H)",
+            "give [fluid] background_pressure or a smaller sound speed",
+            zero_ok=True,
+        )
     n0 = geometry.lattice_number_density
-    _require_ordinary(scene, "the particle mass", fluid.density / n0, "rho0 / n0",
-                      "give [domain] height and resolution of ordinary size")
+    _require_ordinary(
+        scene,
+        "the particle mass",
+        fluid.density / n0,
+        "rho0 / n0",
+        "give [domain] height and resolution of ordinary size",
+    )
     body_mass = tuple((b.body.density or fluid.density) / n0 for b in geometry.bodies)
     contact = contact_parameters(scene, geometry) if len(geometry.bodies) >= 2 else None
-    limits = time_step_limits(geometry, c, fluid.density, fluid.viscosity,
-                              math.hypot(*scene.body_force))
+    limits = time_step_limits(
+        geometry, c, fluid.density, fluid.viscosity, math.hypot(*scene.body_force)
+    )
     if contact is not None:
         masses = [m * b.n_particles for m, b in zip(body_mass, geometry.bodies)]
         limits["contact (0.2 sqrt(M/k))"] = contact_time_step(contact, masses)
     for name, value in limits.items():
-        _require_ordinary(scene, f"the time step limit of the {name} term", value, "(eq. 26)",
-                          "give values of ordinary proportions")
+        _require_ordinary(
+            scene,
+            f"the time step limit of the {name} term",
+            value,
+            "(eq. 26)",
+            "give values of ordinary proportions",
+        )
     limited_by = min(limits, key=limits.get)
     dt_max = limits[limited_by]
     if run.dt is not None:
         if run.dt > dt_max:
-            raise SceneError(f"{scene.source}: [run] dt = {run.dt!r}: exceeds the stability "
-                             f"limit of eq. 26, {dt_max:.4g} s, set by the {limited_by} term")
+            raise SceneError(
+                f"{scene.source}: [run] dt = {run.dt!r}: exceeds the stability "
+                f"limit of eq. 26, {dt_max:.4g} s, set by the {limited_by} term"
+            )
         dt_wanted = run.dt
     else:
         dt_wanted = DT_SAFETY * dt_max
-    interval = run.output_interval if run.output_interval is not None else (
-        run.end_time / DEFAULT_OUTPUTS)
+    interval = (
+        run.output_interval if run.output_interval is not None else (run.end_time / DEFAULT_OUTPUTS)
+    )
     steps = run.end_time / dt_wanted
     if not steps <= MAX_STEPS:  # also inf
-        raise SceneError(f"{scene.source}: [run] end_time = {run.end_time!r} at a time step of "
-                         f"{dt_wanted:.4g} s ({'given' if run.dt is not None else limited_by}) "
-                         f"is {steps:.4g} steps: LAMMPS runs at most {MAX_STEPS} steps at once; "
-                         "shorten the run or raise the time step")
+        raise SceneError(
+            f"{scene.source}: [run] end_time = {run.end_time!r} at a time step of "
+            f"{dt_wanted:.4g} s ({'given' if run.dt is not None else limited_by}) "
+            f"is {steps:.4g} steps: LAMMPS runs at most {MAX_STEPS} steps at once; "
+            "shorten the run or raise the time step"
+        )
     # a whole number of steps per output, so outputs fall exactly on multiples of the interval
     output_every = max(1, math.ceil(interval / dt_wanted * (1.0 - 1e-12)))
     dt = interval / output_every
@@ -239,9 +270,11 @@ def choose_numerics(scene: Scene, geometry: Geometry) -> Numerics:
 
     if run.particles_interval is not None:
         if run.particles_interval < interval * (1.0 - 1e-9):
-            raise SceneError(f"{scene.source}: [run] particles_interval = "
-                             f"{run.particles_interval!r}: shorter than the output interval, "
-                             f"{interval:.4g} s (the particle fields are computed at outputs)")
+            raise SceneError(
+                f"{scene.source}: [run] particles_interval = "
+                f"{run.particles_interval!r}: shorter than the output interval, "
+                f"{interval:.4g} s (the particle fields are computed at outputs)"
+            )
         particles_outputs = whole_outputs(run.particles_interval)
     else:
         particles_outputs = 1
@@ -315,8 +348,11 @@ def contact_parameters(scene: Scene, geometry: Geometry) -> ContactParameters:
     cutoff = dx + CONTACT_CUTOFF / tau
     half_box = 0.5 * min(geometry.lx, geometry.ly, geometry.height)
     if cutoff > half_box:
-        raise SceneError(f"{scene.source}: [contact] tau = {tau!r}: the contact force reaches "
-                         f"d0 + {CONTACT_CUTOFF:g}/tau = {cutoff:.4g} m, more than half the box "
-                         f"({half_box:.4g} m); raise tau")
-    return ContactParameters(f0=f0, tau=tau, d0=dx, cutoff=cutoff,
-                             force_scale=force_scale, walls=c.walls, reason=reason)
+        raise SceneError(
+            f"{scene.source}: [contact] tau = {tau!r}: the contact force reaches "
+            f"d0 + {CONTACT_CUTOFF:g}/tau = {cutoff:.4g} m, more than half the box "
+            f"({half_box:.4g} m); raise tau"
+        )
+    return ContactParameters(
+        f0=f0, tau=tau, d0=dx, cutoff=cutoff, force_scale=force_scale, walls=c.walls, reason=reason
+    )

@@ -62,10 +62,49 @@ RESUME_INPUT = "resume.lmp"
 PROGRESS = "progress.json"
 RESTARTS = ("restart.a.lammps", "restart.b.lammps")
 
-RESULT_FILES = (INPUT, LOG, DUMP, PROFILE_RAW, PROFILE, RHEOLOGY_RAW, RHEOLOGY, BODIES_RAW,
-                BODIES, SUMMARY, JOB, SCENE_COPY, RESTART, RESUME_INPUT, PROGRESS, *RESTARTS)
-BODY_COLUMNS = ["time", "body", "x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz",
-                "qw", "qx", "qy", "qz", "fx", "fy", "fz", "ax", "ay", "az", "theta", "phi"]
+RESULT_FILES = (
+    INPUT,
+    LOG,
+    DUMP,
+    PROFILE_RAW,
+    PROFILE,
+    RHEOLOGY_RAW,
+    RHEOLOGY,
+    BODIES_RAW,
+    BODIES,
+    SUMMARY,
+    JOB,
+    SCENE_COPY,
+    RESTART,
+    RESUME_INPUT,
+    PROGRESS,
+    *RESTARTS,
+)
+BODY_COLUMNS = [
+    "time",
+    "body",
+    "x",
+    "y",
+    "z",
+    "vx",
+    "vy",
+    "vz",
+    "wx",
+    "wy",
+    "wz",
+    "qw",
+    "qx",
+    "qy",
+    "qz",
+    "fx",
+    "fy",
+    "fz",
+    "ax",
+    "ay",
+    "az",
+    "theta",
+    "phi",
+]
 
 
 def prepare_folder(out: Path, overwrite: bool) -> None:
@@ -86,10 +125,15 @@ def prepare_folder(out: Path, overwrite: bool) -> None:
             present = sorted(p.name for p in out.iterdir())
             if present and not overwrite:
                 ours = [name for name in present if name in RESULT_FILES]
-                what = (f"results of an earlier run ({', '.join(ours[:3])})" if ours
-                        else f"{len(present)} other file(s)")
-                raise OutputExistsError(f"output folder '{shown(out)}' already holds {what}: "
-                                        "choose another folder or pass --overwrite")
+                what = (
+                    f"results of an earlier run ({', '.join(ours[:3])})"
+                    if ours
+                    else f"{len(present)} other file(s)"
+                )
+                raise OutputExistsError(
+                    f"output folder '{shown(out)}' already holds {what}: "
+                    "choose another folder or pass --overwrite"
+                )
             check_writable(out)
             if present:
                 files, folders = earlier_run_files(out)
@@ -100,23 +144,29 @@ def prepare_folder(out: Path, overwrite: bool) -> None:
         else:
             blocker = _file_above(out)
             if blocker is not None:
-                raise OutputPathError(f"output folder '{shown(out)}' cannot be made: "
-                                      f"'{shown(blocker)}' is a file, not a folder")
+                raise OutputPathError(
+                    f"output folder '{shown(out)}' cannot be made: "
+                    f"'{shown(blocker)}' is a file, not a folder"
+                )
             out.mkdir(parents=True, exist_ok=True)
     except OutputExistsError:  # a FileExistsError, hence an OSError: its message stands
         raise
     except OSError as err:
-        what = f" ('{shown(err.filename)}')" if err.filename and str(err.filename) != str(out) \
-            else ""
-        raise OutputPathError(f"output folder '{shown(out)}' cannot be made: "
-                              f"{err.strerror or err}{what}") from None
+        what = (
+            f" ('{shown(err.filename)}')" if err.filename and str(err.filename) != str(out) else ""
+        )
+        raise OutputPathError(
+            f"output folder '{shown(out)}' cannot be made: {err.strerror or err}{what}"
+        ) from None
 
 
 #: files that plot, report and analyze write into a run folder (lammps_susp.figures,
 #: report, analysis): figures in each format, the movie, the VTK series, the page
 DERIVED_FILES = ("jeffery.json", "report.html", "particles.pvd", "field.mp4", "field.gif")
-FIGURE_NAME = re.compile(r"(profile|bodies_height|surface_point|jeffery_(angle|rate)_body\d+"
-                         r"|field_x[yz](_body\d+)?(_t[0-9.eE+-]+)?)\.(png|pdf|svg)")
+FIGURE_NAME = re.compile(
+    r"(profile|bodies_height|surface_point|jeffery_(angle|rate)_body\d+"
+    r"|field_x[yz](_body\d+)?(_t[0-9.eE+-]+)?)\.(png|pdf|svg)"
+)
 VTK_FOLDER = "vtk"
 VTK_FRAME = re.compile(r"particles_\d{4,}\.vtu")
 
@@ -136,12 +186,17 @@ def earlier_run_files(out: Path) -> tuple[list[Path], list[Path]]:
             files.append(path)
     vtk = out / VTK_FOLDER
     if vtk.is_dir() and not vtk.is_symlink():
-        others = [p.name for p in sorted(vtk.iterdir())
-                  if not (VTK_FRAME.fullmatch(p.name) and p.is_file())]
+        others = [
+            p.name
+            for p in sorted(vtk.iterdir())
+            if not (VTK_FRAME.fullmatch(p.name) and p.is_file())
+        ]
         if others:
-            raise OutputExistsError(f"'{shown(vtk)}' holds {len(others)} file(s) that "
-                                    f"lammps-susp does not write ({', '.join(others[:3])}): "
-                                    "move them or choose another output folder")
+            raise OutputExistsError(
+                f"'{shown(vtk)}' holds {len(others)} file(s) that "
+                f"lammps-susp does not write ({', '.join(others[:3])}): "
+                "move them or choose another output folder"
+            )
         files += sorted(vtk.iterdir())
         folders.append(vtk)
     return files, folders
@@ -150,8 +205,9 @@ def earlier_run_files(out: Path) -> tuple[list[Path], list[Path]]:
 def check_writable(out: Path) -> None:
     """OutputPathError unless files can be made in the folder ``out``."""
     if not os.access(out, os.W_OK | os.X_OK) or _read_only(out):
-        raise OutputPathError(f"output folder '{shown(out)}' cannot be written: "
-                              f"{_why_not_writable(out)}")
+        raise OutputPathError(
+            f"output folder '{shown(out)}' cannot be written: {_why_not_writable(out)}"
+        )
 
 
 def _read_only(path: Path) -> bool:
@@ -234,20 +290,30 @@ def read_json(path: Path) -> dict:
     try:
         data = json.loads(text)
     except (json.JSONDecodeError, RecursionError) as err:
-        where = (f"{err.msg.removesuffix(' at')} at line {err.lineno}, column {err.colno}"
-                 if isinstance(err, json.JSONDecodeError) else "nested too deeply")
+        where = (
+            f"{err.msg.removesuffix(' at')} at line {err.lineno}, column {err.colno}"
+            if isinstance(err, json.JSONDecodeError)
+            else "nested too deeply"
+        )
         raise DamagedOutputError(f"{shown(path)} is damaged: not valid JSON ({where})") from None
     if not isinstance(data, dict):
-        raise DamagedOutputError(f"{shown(path)} is damaged: a JSON object was expected, found "
-                                 f"{type(data).__name__}")
+        raise DamagedOutputError(
+            f"{shown(path)} is damaged: a JSON object was expected, found {type(data).__name__}"
+        )
     return data
 
 
 # ---------------------------------------------------------------------------- checked JSON
 #: kinds of values in the JSON files, for read_checked
 NUMBER, POSITIVE, COUNT, TEXT, VECTOR, LIST, OBJECT = (
-    "a number", "a positive number", "a whole number >= 0", "a string", "a list of 3 numbers",
-    "a list", "an object")
+    "a number",
+    "a positive number",
+    "a whole number >= 0",
+    "a string",
+    "a list of 3 numbers",
+    "a list",
+    "an object",
+)
 
 
 def _is(value, kind: str) -> bool:
@@ -279,8 +345,9 @@ class Record(dict):
         try:
             return dict.__getitem__(self, key)
         except KeyError:
-            raise DamagedOutputError(f"{shown(self.path)} is damaged: key "
-                                     f"'{self.where}{key}' is missing") from None
+            raise DamagedOutputError(
+                f"{shown(self.path)} is damaged: key '{self.where}{key}' is missing"
+            ) from None
 
 
 def _record(value, path: Path, label: str):
@@ -291,8 +358,7 @@ def _record(value, path: Path, label: str):
     return value
 
 
-def check_keys(path: Path, data: dict, spec: dict, where: str = "",
-               required: bool = True) -> dict:
+def check_keys(path: Path, data: dict, spec: dict, where: str = "", required: bool = True) -> dict:
     """DamagedOutputError naming the file and key unless each key of ``spec`` is in ``data``
     (``required``; else only the keys present are checked) with a value of its kind (a kind,
     or for nested objects a spec of their own)."""
@@ -305,12 +371,14 @@ def check_keys(path: Path, data: dict, spec: dict, where: str = "",
         value = dict.__getitem__(data, key)
         if isinstance(kind, dict):
             if not isinstance(value, dict):
-                raise DamagedOutputError(f"{shown(path)} is damaged: '{label}' must be an "
-                                         f"object, found {_short(value)}")
+                raise DamagedOutputError(
+                    f"{shown(path)} is damaged: '{label}' must be an object, found {_short(value)}"
+                )
             check_keys(path, value, kind, f"{label}.", required)
         elif not _is(value, kind):
-            raise DamagedOutputError(f"{shown(path)} is damaged: '{label}' must be {kind}, "
-                                     f"found {_short(value)}")
+            raise DamagedOutputError(
+                f"{shown(path)} is damaged: '{label}' must be {kind}, found {_short(value)}"
+            )
     return data
 
 
@@ -320,18 +388,44 @@ def _short(value) -> str:
 
 
 #: what the analysis reads from summary.json (and job.json, which it extends)
-SUMMARY_KEYS = {"scene": TEXT, "dt": POSITIVE, "n_steps": COUNT, "height": POSITIVE,
-                "spacing": POSITIVE, "viscosity": POSITIVE, "rest_density": POSITIVE,
-                "mass": POSITIVE, "reference_velocity": NUMBER, "body_force": VECTOR,
-                "wall_velocity": {"top": VECTOR, "bottom": VECTOR}, "box": LIST,
-                "n_particles": {"total": COUNT}, "wall_time_s": NUMBER}
-BODY_KEYS = {"index": COUNT, "shape": TEXT, "half_axes": VECTOR, "n_particles": COUNT,
-             "particle_mass": POSITIVE, "orientation": LIST}
+SUMMARY_KEYS = {
+    "scene": TEXT,
+    "dt": POSITIVE,
+    "n_steps": COUNT,
+    "height": POSITIVE,
+    "spacing": POSITIVE,
+    "viscosity": POSITIVE,
+    "rest_density": POSITIVE,
+    "mass": POSITIVE,
+    "reference_velocity": NUMBER,
+    "body_force": VECTOR,
+    "wall_velocity": {"top": VECTOR, "bottom": VECTOR},
+    "box": LIST,
+    "n_particles": {"total": COUNT},
+    "wall_time_s": NUMBER,
+}
+BODY_KEYS = {
+    "index": COUNT,
+    "shape": TEXT,
+    "half_axes": VECTOR,
+    "n_particles": COUNT,
+    "particle_mass": POSITIVE,
+    "orientation": LIST,
+}
 #: what the driver reads from job.json (besides what summary.json repeats)
-JOB_KEYS = {"scene": TEXT, "n_steps": COUNT, "dt": POSITIVE, "output_every": COUNT,
-            "output_interval": POSITIVE, "n_particles": {"total": COUNT}, "box": LIST,
-            "height": POSITIVE, "viscosity": POSITIVE,
-            "wall_velocity": {"top": VECTOR, "bottom": VECTOR}, "bodies": LIST}
+JOB_KEYS = {
+    "scene": TEXT,
+    "n_steps": COUNT,
+    "dt": POSITIVE,
+    "output_every": COUNT,
+    "output_interval": POSITIVE,
+    "n_particles": {"total": COUNT},
+    "box": LIST,
+    "height": POSITIVE,
+    "viscosity": POSITIVE,
+    "wall_velocity": {"top": VECTOR, "bottom": VECTOR},
+    "bodies": LIST,
+}
 JOB_OPTIONAL_KEYS = {"monitors": LIST, "restart_every": COUNT, "threads": COUNT}
 PROGRESS_KEYS = {"step": COUNT, "restart": TEXT, "wall_time_s": NUMBER}
 
@@ -340,11 +434,16 @@ def _check_box(path: Path, data: dict) -> None:
     if "box" not in data:
         return
     box = dict.__getitem__(data, "box")
-    if not (len(box) == 3 and all(isinstance(b, list) and len(b) == 2
-                                  and all(_is(x, NUMBER) for x in b) and b[1] > b[0]
-                                  for b in box)):
-        raise DamagedOutputError(f"{shown(path)} is damaged: 'box' must be three [lo, hi] "
-                                 f"pairs, found {_short(box)}")
+    if not (
+        len(box) == 3
+        and all(
+            isinstance(b, list) and len(b) == 2 and all(_is(x, NUMBER) for x in b) and b[1] > b[0]
+            for b in box
+        )
+    ):
+        raise DamagedOutputError(
+            f"{shown(path)} is damaged: 'box' must be three [lo, hi] pairs, found {_short(box)}"
+        )
 
 
 def read_summary(out: Path) -> Record:
@@ -373,14 +472,22 @@ def read_progress(out: Path) -> dict:
     path = Path(out) / PROGRESS
     data = check_keys(path, read_json(path), PROGRESS_KEYS)
     if data["restart"] not in RESTARTS:
-        raise DamagedOutputError(f"{shown(path)} is damaged: 'restart' must be one of "
-                                 f"{', '.join(RESTARTS)}, found {_short(data['restart'])}")
+        raise DamagedOutputError(
+            f"{shown(path)} is damaged: 'restart' must be one of "
+            f"{', '.join(RESTARTS)}, found {_short(data['restart'])}"
+        )
     known = data.get("restarts", {})
     if not isinstance(known, dict) or not all(
-            name in RESTARTS and isinstance(v, dict) and _is(v.get("step"), COUNT)
-            and _is(v.get("wall_time_s"), NUMBER) for name, v in known.items()):
-        raise DamagedOutputError(f"{shown(path)} is damaged: 'restarts' must map restart "
-                                 "files to their step and wall_time_s")
+        name in RESTARTS
+        and isinstance(v, dict)
+        and _is(v.get("step"), COUNT)
+        and _is(v.get("wall_time_s"), NUMBER)
+        for name, v in known.items()
+    ):
+        raise DamagedOutputError(
+            f"{shown(path)} is damaged: 'restarts' must map restart "
+            "files to their step and wall_time_s"
+        )
     return data
 
 
@@ -403,7 +510,7 @@ def restart_step(path: Path) -> int:
         if size == 0:
             raise DamagedOutputError(f"{shown(path)} is empty")
         head = handle.read(min(size, 4096))
-        if not head.startswith(RESTART_MAGIC[:min(size, n)]):
+        if not head.startswith(RESTART_MAGIC[: min(size, n)]):
             raise DamagedOutputError(f"{shown(path)} is not a LAMMPS restart file")
         if size < 2 * n + 8:
             raise DamagedOutputError(f"{shown(path)} is truncated ({size} bytes)")
@@ -411,12 +518,14 @@ def restart_step(path: Path) -> int:
         if endian != 1:
             raise DamagedOutputError(f"{shown(path)} is damaged: byte order {endian:#x}")
         if revision < 1:
-            raise DamagedOutputError(f"{shown(path)}: restart format {revision} has no end "
-                                     "marker to check")
+            raise DamagedOutputError(
+                f"{shown(path)}: restart format {revision} has no end marker to check"
+            )
         handle.seek(size - n)
         if handle.read(n) != RESTART_MAGIC:
-            raise DamagedOutputError(f"{shown(path)} is truncated or damaged: LAMMPS's "
-                                     "end-of-file marker is missing")
+            raise DamagedOutputError(
+                f"{shown(path)} is truncated or damaged: LAMMPS's end-of-file marker is missing"
+            )
     offset, bigint = n + 8, 8
     try:
         for _ in range(8):
@@ -438,8 +547,9 @@ def restart_step(path: Path) -> int:
                 break
     except struct.error:
         pass
-    raise DamagedOutputError(f"{shown(path)} is damaged: its header does not read up to the "
-                             "time step")
+    raise DamagedOutputError(
+        f"{shown(path)} is damaged: its header does not read up to the time step"
+    )
 
 
 def resume_point(out: Path, names: list[str] | None = None, check=None) -> dict:
@@ -470,8 +580,9 @@ def resume_point(out: Path, names: list[str] | None = None, check=None) -> dict:
             continue
         recorded = known.get(name)
         if recorded is not None and recorded["step"] != step:
-            faults.append(f"{name} holds step {step}, not step {recorded['step']} as "
-                          f"{PROGRESS} records")
+            faults.append(
+                f"{name} holds step {step}, not step {recorded['step']} as {PROGRESS} records"
+            )
             continue
         reason = check(path) if check is not None else None
         if reason:
@@ -484,24 +595,32 @@ def resume_point(out: Path, names: list[str] | None = None, check=None) -> dict:
         if faults or name != newest:
             why = "; ".join(faults) or f"{newest} was passed over"
             fallback = f"{why}: resuming from the older {name} at step {step}"
-        return {"step": step, "restart": name, "wall_time_s": recorded["wall_time_s"],
-                "fallback": fallback}
+        return {
+            "step": step,
+            "restart": name,
+            "wall_time_s": recorded["wall_time_s"],
+            "fallback": fallback,
+        }
     if not faults:
         faults.append(f"{newest} not found")
-    raise DamagedOutputError(f"no restart file to resume from in '{shown(out)}' "
-                             f"({'; '.join(faults)}); nothing was changed: run it again with "
-                             "--overwrite")
+    raise DamagedOutputError(
+        f"no restart file to resume from in '{shown(out)}' "
+        f"({'; '.join(faults)}); nothing was changed: run it again with "
+        "--overwrite"
+    )
 
 
 def _check_bodies(path: Path, data: dict, required: bool = True) -> None:
     bodies = data.get("bodies") or []
     if not isinstance(bodies, list):
-        raise DamagedOutputError(f"{shown(path)} is damaged: 'bodies' must be a list, found "
-                                 f"{_short(bodies)}")
+        raise DamagedOutputError(
+            f"{shown(path)} is damaged: 'bodies' must be a list, found {_short(bodies)}"
+        )
     for k, body in enumerate(bodies):
         if not isinstance(body, dict):
-            raise DamagedOutputError(f"{shown(path)} is damaged: 'bodies[{k}]' must be an "
-                                     f"object, found {_short(body)}")
+            raise DamagedOutputError(
+                f"{shown(path)} is damaged: 'bodies[{k}]' must be an object, found {_short(body)}"
+            )
         check_keys(path, body, BODY_KEYS, f"bodies[{k}].", required)
 
 
@@ -550,8 +669,7 @@ class _CheckedLines:
         try:
             return next(self)
         except StopIteration:
-            raise _damaged(self.path, self.number + 1,
-                           f"ends before {what} (truncated)") from None
+            raise _damaged(self.path, self.number + 1, f"ends before {what} (truncated)") from None
 
 
 def read_chunk_file(path: Path) -> list[tuple[int, list[list[float]]]]:
@@ -576,8 +694,12 @@ def read_chunk_file(path: Path) -> list[tuple[int, list[list[float]]]]:
                 continue
             row = [float(x) for x in fields]
         except (ValueError, IndexError):
-            raise _damaged(path, number, f"'{line.strip()[:40]}' is not a "
-                           f"{'block header (step, rows)' if remaining == 0 else 'row'}") from None
+            raise _damaged(
+                path,
+                number,
+                f"'{line.strip()[:40]}' is not a "
+                f"{'block header (step, rows)' if remaining == 0 else 'row'}",
+            ) from None
         if len(row) < 4:
             raise _damaged(path, number, f"a row of {len(row)} values, 4 or more expected")
         rows.append(row)
@@ -585,8 +707,9 @@ def read_chunk_file(path: Path) -> list[tuple[int, list[list[float]]]]:
         if remaining == 0:
             blocks.append((step, rows))
     if remaining:
-        raise _damaged(path, number, f"the block of step {step} ends {remaining} row(s) early "
-                       "(truncated)")
+        raise _damaged(
+            path, number, f"the block of step {step} ends {remaining} row(s) early (truncated)"
+        )
     return blocks
 
 
@@ -603,8 +726,9 @@ def write_profile_csv(raw: Path, out: Path, dt: float) -> int:
     return len(blocks)
 
 
-def write_rheology_csv(raw: Path, out: Path, dt: float, area: float, shear_rate: float,
-                       viscosity: float) -> int:
+def write_rheology_csv(
+    raw: Path, out: Path, dt: float, area: float, shear_rate: float, viscosity: float
+) -> int:
     """rheology.lammps -> rheology.csv; returns the number of rows.
 
     The fluid drags the top wall against its motion, so the shear stress the fluid carries is
@@ -621,12 +745,20 @@ def write_rheology_csv(raw: Path, out: Path, dt: float, area: float, shear_rate:
             step, top, bottom = line.split()[:3]
             rows.append((int(step), float(top), float(bottom)))
         except ValueError:
-            raise _damaged(raw, number, f"'{line.strip()[:40]}' is not a row of step and two "
-                           "forces") from None
+            raise _damaged(
+                raw, number, f"'{line.strip()[:40]}' is not a row of step and two forces"
+            ) from None
     with replacing(out, newline="") as handle:
         writer = csv.writer(handle)
-        writer.writerow(["time", "shear_stress_top", "shear_stress_bottom",
-                         "effective_viscosity", "relative_viscosity"])
+        writer.writerow(
+            [
+                "time",
+                "shear_stress_top",
+                "shear_stress_bottom",
+                "effective_viscosity",
+                "relative_viscosity",
+            ]
+        )
         for step, top, bottom in rows:
             tau_top, tau_bottom = -top / area, bottom / area
             if shear_rate != 0.0:
@@ -660,8 +792,11 @@ def read_dump_local(path: Path) -> list[tuple[int, list[str], np.ndarray]]:
         try:
             data = np.array(rows, dtype=float).reshape(n, len(columns))
         except ValueError:
-            raise _damaged(path, lines.number, f"the entries of step {step} are not "
-                           f"{len(columns)} numbers each") from None
+            raise _damaged(
+                path,
+                lines.number,
+                f"the entries of step {step} are not {len(columns)} numbers each",
+            ) from None
         frames.append((step, columns, data))
     return frames
 
@@ -670,9 +805,15 @@ def quaternion_multiply(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     """Hamilton product of quaternions (w, x, y, z), broadcasting over leading axes."""
     w1, x1, y1, z1 = np.moveaxis(p, -1, 0)
     w2, x2, y2, z2 = np.moveaxis(q, -1, 0)
-    return np.stack([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
-                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2],
-                    axis=-1)
+    return np.stack(
+        [
+            w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+            w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+        ],
+        axis=-1,
+    )
 
 
 def rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -703,11 +844,34 @@ def write_bodies_csv(raw: Path, out: Path, dt: float, orientations: dict[int, li
         writer.writerow(BODY_COLUMNS)
         for step, columns, rows in frames:
             col = {name: k for k, name in enumerate(columns)}
-            missing = [c for c in ("body", "x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz",
-                                   "qw", "qx", "qy", "qz", "fx", "fy", "fz") if c not in col]
+            missing = [
+                c
+                for c in (
+                    "body",
+                    "x",
+                    "y",
+                    "z",
+                    "vx",
+                    "vy",
+                    "vz",
+                    "wx",
+                    "wy",
+                    "wz",
+                    "qw",
+                    "qx",
+                    "qy",
+                    "qz",
+                    "fx",
+                    "fy",
+                    "fz",
+                )
+                if c not in col
+            ]
             if missing:
-                raise DamagedOutputError(f"{shown(raw)} is damaged: the frame of step {step} "
-                                         f"lacks the column(s) {', '.join(missing)}")
+                raise DamagedOutputError(
+                    f"{shown(raw)} is damaged: the frame of step {step} "
+                    f"lacks the column(s) {', '.join(missing)}"
+                )
             repeated = step == previous_step
             previous_step = step
             for row in sorted(rows, key=lambda r: r[col["body"]]):
@@ -725,11 +889,17 @@ def write_bodies_csv(raw: Path, out: Path, dt: float, orientations: dict[int, li
                 axis = rotate(q_body, np.array([1.0, 0.0, 0.0]))
                 theta = float(np.arccos(np.clip(axis[1], -1.0, 1.0)))
                 phi = float(np.arctan2(axis[0], axis[2]))
-                values = [step * dt, body] + [row[col[k]] for k in (
-                    "x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz")] + list(q_body) + [
-                    row[col[k]] for k in ("fx", "fy", "fz")] + list(axis) + [theta, phi]
-                writer.writerow([repr(float(v)) if k != 1 else str(int(v))
-                                 for k, v in enumerate(values)])
+                values = (
+                    [step * dt, body]
+                    + [row[col[k]] for k in ("x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz")]
+                    + list(q_body)
+                    + [row[col[k]] for k in ("fx", "fy", "fz")]
+                    + list(axis)
+                    + [theta, phi]
+                )
+                writer.writerow(
+                    [repr(float(v)) if k != 1 else str(int(v)) for k, v in enumerate(values)]
+                )
             if not repeated:
                 written += 1
     return written
@@ -743,6 +913,7 @@ def write_bodies_csv(raw: Path, out: Path, dt: float, orientations: dict[int, li
 # that a full disk could fail). A tail that stops in the middle of a frame, a block or a
 # row (the run was killed, or its disk filled, while writing it) is cut too; damage before
 # the cut is refused, so that nothing complete is ever removed.
+
 
 class _Lines:
     """Binary lines of a file with their byte offsets and numbers."""
@@ -793,8 +964,11 @@ def _dump_frames(path: Path):
                 return
             step = _whole_line_int(lines.next())
             header = lines.next()
-            n = _whole_line_int(lines.next()) if header and header.startswith(
-                b"ITEM: NUMBER OF") else None
+            n = (
+                _whole_line_int(lines.next())
+                if header and header.startswith(b"ITEM: NUMBER OF")
+                else None
+            )
             if step is None or n is None or n < 0:
                 yield broken(step)
                 return
@@ -808,8 +982,12 @@ def _dump_frames(path: Path):
             columns = len(line.split()) - 2
             for k in range(n):
                 row = lines.next()
-                if row is None or not row.endswith(b"\n") or row.startswith(b"ITEM:") or (
-                        k in (0, n - 1) and len(row.split()) != columns):
+                if (
+                    row is None
+                    or not row.endswith(b"\n")
+                    or row.startswith(b"ITEM:")
+                    or (k in (0, n - 1) and len(row.split()) != columns)
+                ):
                     yield broken(step)
                     return
             yield start, step, True, number, False
@@ -859,12 +1037,17 @@ def _cut_offset(path: Path, records, keep) -> int | None:
         if not complete:
             if at_end:  # the tail being written when the run stopped
                 return start
-            raise _damaged(path, number, ("a frame or row" if step is None else f"step {step}")
-                           + " is incomplete or not what it should be, and more follows: "
-                           "--resume cut nothing")
+            raise _damaged(
+                path,
+                number,
+                ("a frame or row" if step is None else f"step {step}")
+                + " is incomplete or not what it should be, and more follows: "
+                "--resume cut nothing",
+            )
         if previous is not None and step < previous:
-            raise _damaged(path, number, f"step {step} follows step {previous}: --resume cut "
-                           "nothing")
+            raise _damaged(
+                path, number, f"step {step} follows step {previous}: --resume cut nothing"
+            )
         previous = step
     return None
 
@@ -891,8 +1074,9 @@ def cut(path: Path, offset: int | None) -> None:
     try:
         os.truncate(path, offset)
     except OSError as err:
-        raise OutputWriteError(f"{shown(path)} cannot be cut back for the resumed run: "
-                               f"{err.strerror or err}") from None
+        raise OutputWriteError(
+            f"{shown(path)} cannot be cut back for the resumed run: {err.strerror or err}"
+        ) from None
 
 
 def trim_dump(path: Path, before_step: int) -> None:
@@ -940,8 +1124,9 @@ def check_dump(path: Path) -> list[str]:
         if not line.strip():
             continue
         if not line.startswith("ITEM: TIMESTEP"):
-            raise _damaged(path, lines.number, f"'{line.strip()[:40]}' where a frame (ITEM: "
-                           "TIMESTEP) belongs")
+            raise _damaged(
+                path, lines.number, f"'{line.strip()[:40]}' where a frame (ITEM: TIMESTEP) belongs"
+            )
         step = whole("a timestep")
         expect("ITEM: NUMBER OF ATOMS")
         n = whole("a number of atoms")
@@ -954,9 +1139,13 @@ def check_dump(path: Path) -> list[str]:
         for k in range(n):
             row = following(f"the {n} atoms of step {step}")
             if (k == 0 or k == n - 1) and len(row.split()) != len(names):
-                raise _damaged(path, lines.number, f"an atom row of step {step} with "
-                               f"{len(row.split())} value(s), {len(names)} expected "
-                               "(truncated?)")
+                raise _damaged(
+                    path,
+                    lines.number,
+                    f"an atom row of step {step} with "
+                    f"{len(row.split())} value(s), {len(names)} expected "
+                    "(truncated?)",
+                )
         frames += 1
     if columns is None:
         raise DamagedOutputError(f"{shown(path)} holds no particle frame")

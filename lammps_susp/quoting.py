@@ -41,8 +41,14 @@ from .errors import OutputPathError, UnsafeTextError
 #: the characters at which LAMMPS splits words (nextword(): " \t\n\v\f\r")
 BLANKS = " \t\n\v\f\r"
 TRIPLE = '"""'
-_BLANK_NAMES = {" ": "a space", "\t": "a tab", "\n": "a line break", "\r": "a carriage return",
-                "\v": "a vertical tab", "\f": "a form feed"}
+_BLANK_NAMES = {
+    " ": "a space",
+    "\t": "a tab",
+    "\n": "a line break",
+    "\r": "a carriage return",
+    "\v": "a vertical tab",
+    "\f": "a form feed",
+}
 
 
 def _has_control(text: str) -> bool:
@@ -60,9 +66,13 @@ def _is_utf8(text: str) -> bool:
 
 def _is_plain_word(text: str) -> bool:
     """A word LAMMPS reads back unchanged without quotes."""
-    return (text != "" and text.isascii() and not _has_control(text)
-            and not any(ch in text for ch in BLANKS + "#$'\"")
-            and not text.endswith("&"))
+    return (
+        text != ""
+        and text.isascii()
+        and not _has_control(text)
+        and not any(ch in text for ch in BLANKS + "#$'\"")
+        and not text.endswith("&")
+    )
 
 
 def lammps_quote(text: str) -> str:
@@ -76,11 +86,14 @@ def lammps_quote(text: str) -> str:
     if not isinstance(text, str) or text == "":
         raise UnsafeTextError(f"{text!r}: an empty string cannot be a LAMMPS word")
     if not text.isascii():
-        raise UnsafeTextError(f"{text!r}: LAMMPS replaces or drops non-ASCII characters in "
-                              "commands, quoted or not; use ASCII characters only")
+        raise UnsafeTextError(
+            f"{text!r}: LAMMPS replaces or drops non-ASCII characters in "
+            "commands, quoted or not; use ASCII characters only"
+        )
     if _has_control(text):
-        raise UnsafeTextError(f"{text!r}: control characters (line breaks, tabs) cannot be "
-                              "quoted for LAMMPS")
+        raise UnsafeTextError(
+            f"{text!r}: control characters (line breaks, tabs) cannot be quoted for LAMMPS"
+        )
     if _is_plain_word(text):
         return text
     if '"' not in text:
@@ -91,16 +104,22 @@ def lammps_quote(text: str) -> str:
     # """ nor end with " (that " and the closing """ would end it one character early)
     if TRIPLE not in text and not text.endswith('"'):
         return f"{TRIPLE}{text}{TRIPLE}"
-    raise UnsafeTextError(f"{text!r}: holds both quote characters and \"\"\" (or ends with "
-                          "\"): no LAMMPS quoting keeps it in one word")
+    raise UnsafeTextError(
+        f'{text!r}: holds both quote characters and """ (or ends with '
+        '"): no LAMMPS quoting keeps it in one word'
+    )
 
 
 def comment_text(text: str) -> str:
     """``text`` for a ``#`` comment of a LAMMPS input file: unchanged when it is safe there,
     else as a JSON string (escaped line breaks and quotes, so it neither ends the comment
     line, nor continues it with a final ``&``, nor opens a ``\"\"\"`` block)."""
-    if (not _has_control(text) and TRIPLE not in text and not text.rstrip().endswith("&")
-            and _is_utf8(text)):
+    if (
+        not _has_control(text)
+        and TRIPLE not in text
+        and not text.rstrip().endswith("&")
+        and _is_utf8(text)
+    ):
         return text
     return json.dumps(text, ensure_ascii=True)
 
@@ -126,23 +145,27 @@ def output_folder_value(out) -> str:
     try:
         text = str(Path(out).resolve())
     except (OSError, RuntimeError, ValueError) as err:
-        raise OutputPathError(f"output folder '{shown(given)}' cannot be resolved: {err}") \
-            from None
+        raise OutputPathError(f"output folder '{shown(given)}' cannot be resolved: {err}") from None
     label = f"'{shown(given)}'" + ("" if text == given else f" (resolved: '{shown(text)}')")
     try:
         text.encode("utf-8")
     except UnicodeEncodeError:
-        raise OutputPathError(f"output folder {label} is not valid UTF-8: LAMMPS takes file "
-                              "names as UTF-8 text; rename it") from None
+        raise OutputPathError(
+            f"output folder {label} is not valid UTF-8: LAMMPS takes file "
+            "names as UTF-8 text; rename it"
+        ) from None
     bad = sorted({ch for ch in text if ch in BLANKS or unicodedata.category(ch) == "Cc"})
     if bad:
-        names = ", ".join(_BLANK_NAMES.get(ch, f"control character U+{ord(ch):04X}")
-                          for ch in bad)
-        raise OutputPathError(f"output folder {label} holds {names}: LAMMPS splits file names "
-                              "there; choose a folder without blanks or control characters")
+        names = ", ".join(_BLANK_NAMES.get(ch, f"control character U+{ord(ch):04X}") for ch in bad)
+        raise OutputPathError(
+            f"output folder {label} holds {names}: LAMMPS splits file names "
+            "there; choose a folder without blanks or control characters"
+        )
     wild = sorted({ch for ch in text if ch in "*%"})
     if wild:
-        raise OutputPathError(f"output folder {label} holds {' and '.join(wild)}: LAMMPS reads "
-                              "'*' in a dump or restart file name as the timestep and '%' as "
-                              "the processor; choose a folder without them")
+        raise OutputPathError(
+            f"output folder {label} holds {' and '.join(wild)}: LAMMPS reads "
+            "'*' in a dump or restart file name as the timestep and '%' as "
+            "the processor; choose a folder without them"
+        )
     return text

@@ -52,9 +52,11 @@ def body_types(plan: Plan) -> list[int]:
 
 def _sph_args(plan: Plan, solid_types: list[int]) -> str:
     num, geo = plan.numerics, plan.geometry
-    args = (f"fluid {TYPES['fluid']} solid {' '.join(map(str, solid_types))} "
-            f"rho0 {num.rest_density!r} c {num.sound_speed!r} mu {num.viscosity!r} "
-            f"cutoff {geo.support!r} p0 {num.background_pressure!r}")
+    args = (
+        f"fluid {TYPES['fluid']} solid {' '.join(map(str, solid_types))} "
+        f"rho0 {num.rest_density!r} c {num.sound_speed!r} mu {num.viscosity!r} "
+        f"cutoff {geo.support!r} p0 {num.background_pressure!r}"
+    )
     if any(plan.scene.body_force):
         args += " gravity " + " ".join(repr(x) for x in plan.scene.body_force)
     if num.transport_pressure > 0.0:
@@ -80,11 +82,20 @@ def _bodies(plan: Plan, types: list[int]) -> list[dict]:
                 images[-1]["last"] = first + k
             else:
                 images.append({"first": first + k, "last": first + k, "image": image})
-        out.append({"index": bg.body.index, "shape": bg.body.shape, "n": n, "type": t,
-                    "velocity": list(bg.body.velocity) if any(bg.body.velocity) else None,
-                    "first_id": first, "last_id": first + n - 1,
-                    "positions": bg.positions.tolist(), "images": images,
-                    "overlap_cutoff": bg.overlap_cutoff})
+        out.append(
+            {
+                "index": bg.body.index,
+                "shape": bg.body.shape,
+                "n": n,
+                "type": t,
+                "velocity": list(bg.body.velocity) if any(bg.body.velocity) else None,
+                "first_id": first,
+                "last_id": first + n - 1,
+                "positions": bg.positions.tolist(),
+                "images": images,
+                "overlap_cutoff": bg.overlap_cutoff,
+            }
+        )
         first += n
     return out
 
@@ -111,8 +122,7 @@ def context(plan: Plan, kokkos: bool = False) -> dict:
     if g_mag > 0.0:
         body_force = {"magnitude": g_mag, "direction": [x / g_mag for x in g]}
     walls = [("wall_bottom", scene.walls.bottom), ("wall_top", scene.walls.top)]
-    moving = [{"group": name, "velocity": list(v)} for name, v in walls
-              if any(x != 0.0 for x in v)]
+    moving = [{"group": name, "velocity": list(v)} for name, v in walls if any(x != 0.0 for x in v)]
     btypes = body_types(plan)
     distinct = sorted(set(btypes))
     masses = [{"type": t, "mass": num.mass} for t in TYPES.values()]
@@ -121,8 +131,9 @@ def context(plan: Plan, kokkos: bool = False) -> dict:
     if scene.initial_velocity == "couette":
         for k, name in ((0, "vx"), (1, "vy")):
             if scene.walls.bottom[k] != 0.0 or scene.walls.top[k] != 0.0:
-                ramps.append({"component": name, "bottom": scene.walls.bottom[k],
-                              "top": scene.walls.top[k]})
+                ramps.append(
+                    {"component": name, "bottom": scene.walls.bottom[k], "top": scene.walls.top[k]}
+                )
     return {
         "version": __version__,
         "scene_name": scene.name,  # letters, digits and -_. (scene.NAME_PATTERN)
@@ -146,8 +157,9 @@ def context(plan: Plan, kokkos: bool = False) -> dict:
         "transport": num.transport_pressure > 0.0,
         "initial_ramps": ramps,
         "moving_walls": moving,
-        "moving_wall_group": "wall" if len(moving) == len(walls) else
-                             (moving[0]["group"] if moving else None),
+        "moving_wall_group": "wall"
+        if len(moving) == len(walls)
+        else (moving[0]["group"] if moving else None),
         "bodies": _bodies(plan, btypes),
         "n_body_particles": sum(b.n_particles for b in geo.bodies),
         "contact": _contact(plan, btypes),
@@ -163,8 +175,9 @@ def context(plan: Plan, kokkos: bool = False) -> dict:
     }
 
 
-def render_input(plan: Plan, include_run: bool = True, resume: bool = False,
-                 kokkos: bool = False) -> str:
+def render_input(
+    plan: Plan, include_run: bool = True, resume: bool = False, kokkos: bool = False
+) -> str:
     """The LAMMPS input of a plan; without the final ``run`` when the caller drives the run.
 
     ``resume``: the input that continues a run from the restart file named by the LAMMPS
@@ -174,8 +187,9 @@ def render_input(plan: Plan, include_run: bool = True, resume: bool = False,
     """
     name = "suspension.lmp.j2" if plan.geometry.bodies else "channel.lmp.j2"
     template = _environment().get_template(name)
-    text = template.render({**context(plan, kokkos), "resume": resume,
-                            "file_mode": "append" if resume else "file"})
+    text = template.render(
+        {**context(plan, kokkos), "resume": resume, "file_mode": "append" if resume else "file"}
+    )
     if not include_run:
         head, sep, _ = text.rpartition("# ---- run\n")
         if not sep:

@@ -31,15 +31,24 @@ from .errors import SuspError
 REPORT = "report.html"
 #: figures in the order the page shows them (others follow by name), with captions
 FIGURE_ORDER = [
-    ("profile", "Velocity profile v_x(z) at several times: simulation (points) and the "
-                "channel's reference (lines)."),
-    ("field_xz", "Speed on the x-z plane, streamlines of the in-plane velocity, bodies' "
-                 "cross-sections."),
-    ("field_xy", "Speed on the x-y plane, streamlines of the in-plane velocity, bodies' "
-                 "cross-sections."),
+    (
+        "profile",
+        "Velocity profile v_x(z) at several times: simulation (points) and the "
+        "channel's reference (lines).",
+    ),
+    (
+        "field_xz",
+        "Speed on the x-z plane, streamlines of the in-plane velocity, bodies' cross-sections.",
+    ),
+    (
+        "field_xy",
+        "Speed on the x-y plane, streamlines of the in-plane velocity, bodies' cross-sections.",
+    ),
     ("bodies_height", "Height of each body's centre of mass over time."),
-    ("surface_point", "Height of the tip of each body's a-axis, with and without the centre "
-                      "of mass's motion."),
+    (
+        "surface_point",
+        "Height of the tip of each body's a-axis, with and without the centre of mass's motion.",
+    ),
     ("jeffery_angle", "Orientation angle phi(t) against Jeffery's orbit."),
     ("jeffery_rate", "Rotation rate dphi/dt against phi, simulation and eq. 27."),
 ]
@@ -65,10 +74,13 @@ def _environment():
 
     from .render import templates_dir
 
-    return jinja2.Environment(loader=jinja2.FileSystemLoader(str(templates_dir() / "report")),
-                              autoescape=jinja2.select_autoescape(("html", "j2")),
-                              undefined=jinja2.StrictUndefined, trim_blocks=True,
-                              lstrip_blocks=True)
+    return jinja2.Environment(
+        loader=jinja2.FileSystemLoader(str(templates_dir() / "report")),
+        autoescape=jinja2.select_autoescape(("html", "j2")),
+        undefined=jinja2.StrictUndefined,
+        trim_blocks=True,
+        lstrip_blocks=True,
+    )
 
 
 def thermo(out: Path):
@@ -114,8 +126,9 @@ def monitor_rows(s: dict, log) -> list[dict]:
         largest = None
         if log is not None:
             if m["variable"] == "monitor_density" and {"c_rho_min", "c_rho_max"} <= set(log):
-                largest = float(max((log.c_rho_max / rho0 - 1.0).max(),
-                                    (1.0 - log.c_rho_min / rho0).max()))
+                largest = float(
+                    max((log.c_rho_max / rho0 - 1.0).max(), (1.0 - log.c_rho_min / rho0).max())
+                )
             elif "v_" + m["variable"] in log:
                 largest = float(log["v_" + m["variable"]].max())
         stopped = f"by the {m['name']} monitor" in status
@@ -125,9 +138,16 @@ def monitor_rows(s: dict, log) -> list[dict]:
             verdict = "passed at every output"
         else:
             verdict = "passed until the run stopped"
-        rows.append({"name": m["name"], "what": m["what"], "limit": f"{m['limit']:g}",
-                     "largest": "not in the log" if largest is None else f"{largest:.4g}",
-                     "verdict": verdict, "bad": stopped})
+        rows.append(
+            {
+                "name": m["name"],
+                "what": m["what"],
+                "limit": f"{m['limit']:g}",
+                "largest": "not in the log" if largest is None else f"{largest:.4g}",
+                "verdict": verdict,
+                "bad": stopped,
+            }
+        )
     return rows
 
 
@@ -154,9 +174,13 @@ def check_table(out: Path, s: dict) -> dict:
     if (out / outputs.SCENE_COPY).is_file():
         candidates.append(out / outputs.SCENE_COPY)
     if not candidates or not ran.is_file():
-        return {"rows": [], "warnings": [], "refusals": [],
-                "note": "the scene was not a file (or its copy and input.lmp are missing): "
-                        "the check is not repeated"}
+        return {
+            "rows": [],
+            "warnings": [],
+            "refusals": [],
+            "note": "the scene was not a file (or its copy and input.lmp are missing): "
+            "the check is not repeated",
+        }
     expected = _without_comments(ran.read_text(errors="replace"))
     resolution = round(s["height"] / s["spacing"])
     reasons = []
@@ -167,46 +191,72 @@ def check_table(out: Path, s: dict) -> dict:
                 if scene.name != s["scene"]:
                     scene = at_resolution(scene, resolution)
                 plan = prepare(scene)
-                if _without_comments(render_input(plan, kokkos=bool(s.get("kokkos")))) \
-                        != expected:
+                if _without_comments(render_input(plan, kokkos=bool(s.get("kokkos")))) != expected:
                     reasons.append(f"{path.name} no longer gives the input that ran")
                     continue
                 report = assess(plan, int(s.get("n_ranks", 1)))
         except (SuspError, OSError) as err:
             reasons.append(f"{path.name}: {err}")
             continue
-        return {"rows": report.rows, "warnings": report.warnings,
-                "refusals": report.refusals, "note": f"repeated from {path}"}
-    return {"rows": [], "warnings": [], "refusals": [],
-            "note": "the check is not repeated: " + "; ".join(reasons)}
+        return {
+            "rows": report.rows,
+            "warnings": report.warnings,
+            "refusals": report.refusals,
+            "note": f"repeated from {path}",
+        }
+    return {
+        "rows": [],
+        "warnings": [],
+        "refusals": [],
+        "note": "the check is not repeated: " + "; ".join(reasons),
+    }
 
 
 def _facts(s: dict) -> list[tuple[str, str]]:
     counts = s["n_particles"]
     parts = ", ".join(f"{k.replace('_', ' ')} {v}" for k, v in counts.items() if k != "total")
     kokkos = s.get("kokkos")
-    backend = "CPU styles" if not kokkos else \
-        f"KOKKOS {kokkos.get('backend')}" + (f", {kokkos['gpus']} GPU(s) per node"
-                                             if kokkos.get("gpus") else "")
+    backend = (
+        "CPU styles"
+        if not kokkos
+        else f"KOKKOS {kokkos.get('backend')}"
+        + (f", {kokkos['gpus']} GPU(s) per node" if kokkos.get("gpus") else "")
+    )
     facts = [
         ("status", str(s.get("status", "unknown"))),
         ("particles", f"{counts['total']} ({parts})"),
-        ("steps", f"{s['n_steps']} of {s['dt']:.4g} s"
-                  + (f" ({s['n_steps_planned']} planned)" if s.get("n_steps_planned",
-                                                                   s["n_steps"]) != s["n_steps"]
-                     else "")),
-        ("simulated time", f"{s.get('end_time', s['n_steps'] * s['dt']):.4g} s, output every "
-                           f"{s.get('output_interval', float('nan')):.4g} s"),
+        (
+            "steps",
+            f"{s['n_steps']} of {s['dt']:.4g} s"
+            + (
+                f" ({s['n_steps_planned']} planned)"
+                if s.get("n_steps_planned", s["n_steps"]) != s["n_steps"]
+                else ""
+            ),
+        ),
+        (
+            "simulated time",
+            f"{s.get('end_time', s['n_steps'] * s['dt']):.4g} s, output every "
+            f"{s.get('output_interval', float('nan')):.4g} s",
+        ),
         ("wall time", f"{s['wall_time_s']:.1f} s"),
         ("speed", f"{s.get('atom_steps_per_s', 0.0) / 1e6:.3f} M atom-steps/s"),
-        ("ranks", f"{s.get('n_ranks', 1)} MPI rank(s) x {s.get('threads', 1)} thread(s), "
-                  f"{backend}"),
+        (
+            "ranks",
+            f"{s.get('n_ranks', 1)} MPI rank(s) x {s.get('threads', 1)} thread(s), {backend}",
+        ),
         ("LAMMPS", str(s.get("lammps_version", "?"))),
-        ("lattice", f"dx = {s['spacing']:.4g} m, {round(s['height'] / s['spacing'])} "
-                    f"across H = {s['height']:.4g} m"),
-        ("fluid", f"rho0 = {s['rest_density']:.4g} kg/m^3, mu = {s['viscosity']:.4g} Pa s, "
-                  f"c = {s.get('sound_speed', float('nan')):.4g} m/s, start: "
-                  f"{s.get('initial_velocity', 'rest')}"),
+        (
+            "lattice",
+            f"dx = {s['spacing']:.4g} m, {round(s['height'] / s['spacing'])} "
+            f"across H = {s['height']:.4g} m",
+        ),
+        (
+            "fluid",
+            f"rho0 = {s['rest_density']:.4g} kg/m^3, mu = {s['viscosity']:.4g} Pa s, "
+            f"c = {s.get('sound_speed', float('nan')):.4g} m/s, start: "
+            f"{s.get('initial_velocity', 'rest')}",
+        ),
     ]
     return facts
 
@@ -217,11 +267,20 @@ def _profile_rows(out: Path, s: dict) -> dict | None:
     except SuspError:
         return None
     scale = abs(s["reference_velocity"]) or 1.0
-    rows = [{"time": f"{t:.4g}", "error": f"{np.abs(g.error).max() / scale:.3g}",
-             "rms": f"{math.sqrt(float(np.mean(g.error ** 2))) / scale:.3g}"}
-            for t, g in df.groupby("time")]
-    return {"reference": df.attrs["reference"], "exact": df.attrs["exact"], "rows": rows,
-            "scale": f"{scale:.4g}"}
+    rows = [
+        {
+            "time": f"{t:.4g}",
+            "error": f"{np.abs(g.error).max() / scale:.3g}",
+            "rms": f"{math.sqrt(float(np.mean(g.error**2))) / scale:.3g}",
+        }
+        for t, g in df.groupby("time")
+    ]
+    return {
+        "reference": df.attrs["reference"],
+        "exact": df.attrs["exact"],
+        "rows": rows,
+        "scale": f"{scale:.4g}",
+    }
 
 
 def _jeffery_rows(out: Path, s: dict) -> list[dict]:
@@ -239,16 +298,23 @@ def _jeffery_rows(out: Path, s: dict) -> list[dict]:
             return "-" if value is None else fmt.format(value)
 
         fit = j["rate_fit"] or {}
-        rows.append({"body": b["index"], "aspect_ratio": number(j["aspect_ratio"], "{:.3g}"),
-                     "shear_rate": number(j["shear_rate"]),
-                     "re_p": number(j["reynolds_particle"], "{:.3g}"),
-                     "analytic": number(j["period_analytic"]),
-                     "measured": number(j["period_measured"]),
-                     "half_periods": j["n_half_periods"],
-                     "error": number(None if j["period_rel_error"] is None
-                                     else 100 * j["period_rel_error"], "{:+.2f} %"),
-                     "kappa": number(fit.get("mean_rate_ratio")),
-                     "lambda": number(fit.get("strain_coefficient"))})
+        rows.append(
+            {
+                "body": b["index"],
+                "aspect_ratio": number(j["aspect_ratio"], "{:.3g}"),
+                "shear_rate": number(j["shear_rate"]),
+                "re_p": number(j["reynolds_particle"], "{:.3g}"),
+                "analytic": number(j["period_analytic"]),
+                "measured": number(j["period_measured"]),
+                "half_periods": j["n_half_periods"],
+                "error": number(
+                    None if j["period_rel_error"] is None else 100 * j["period_rel_error"],
+                    "{:+.2f} %",
+                ),
+                "kappa": number(fit.get("mean_rate_ratio")),
+                "lambda": number(fit.get("strain_coefficient")),
+            }
+        )
     return rows
 
 
@@ -278,8 +344,9 @@ def _size(n: int) -> str:
     return f"{n} B"
 
 
-def build_report(out: str | Path, plot: bool = True, progress: bool | None = None,
-                 movie: bool = False) -> Path:
+def build_report(
+    out: str | Path, plot: bool = True, progress: bool | None = None, movie: bool = False
+) -> Path:
     """OUT/report.html; with ``plot`` the figures (PNG) are made first (figures.plot_all),
     with ``movie`` also the movie."""
     from . import __version__
@@ -292,8 +359,10 @@ def build_report(out: str | Path, plot: bool = True, progress: bool | None = Non
         from .figures import plot_all
 
         plot_all(out, formats=("png",), progress=progress, movie=movie)
-    figures = [{"name": p.stem, "caption": _caption(p.stem), "src": _data_uri(p, "image/png")}
-               for p in sorted(out.glob("*.png"), key=lambda p: _order(p.stem))]
+    figures = [
+        {"name": p.stem, "caption": _caption(p.stem), "src": _data_uri(p, "image/png")}
+        for p in sorted(out.glob("*.png"), key=lambda p: _order(p.stem))
+    ]
     movie_file = next((out / n for n in ("field.mp4", "field.gif") if (out / n).is_file()), None)
     scene_copy = out / outputs.SCENE_COPY
     context = {
@@ -309,12 +378,20 @@ def build_report(out: str | Path, plot: bool = True, progress: bool | None = Non
         "profile": _profile_rows(out, s),
         "jeffery": _jeffery_rows(out, s),
         "figures": figures,
-        "movie": None if movie_file is None else {
-            "name": movie_file.name, "gif": movie_file.suffix == ".gif",
-            "src": _data_uri(movie_file, "image/gif") if movie_file.suffix == ".gif"
-            else movie_file.name},
-        "files": [{"href": name, "what": what, "size": _size((out / name).stat().st_size)}
-                  for name, what in LINKED_FILES if (out / name).is_file()],
+        "movie": None
+        if movie_file is None
+        else {
+            "name": movie_file.name,
+            "gif": movie_file.suffix == ".gif",
+            "src": _data_uri(movie_file, "image/gif")
+            if movie_file.suffix == ".gif"
+            else movie_file.name,
+        },
+        "files": [
+            {"href": name, "what": what, "size": _size((out / name).stat().st_size)}
+            for name, what in LINKED_FILES
+            if (out / name).is_file()
+        ],
         "vtk": (out / "particles.pvd").is_file(),
         "scene_text": scene_copy.read_text(errors="replace") if scene_copy.is_file() else None,
     }
@@ -324,4 +401,3 @@ def build_report(out: str | Path, plot: bool = True, progress: bool | None = Non
     tmp.write_text(text, encoding="utf-8")
     tmp.replace(path)
     return path
-

@@ -19,8 +19,14 @@ from pathlib import Path
 from . import _env, driver, outputs
 from .check import assess, require_stable
 from .monitors import monitors
-from .errors import (DamagedOutputError, LammpsRunError, OutputExistsError, RunInterrupted,
-                     SceneError, SetupError)
+from .errors import (
+    DamagedOutputError,
+    LammpsRunError,
+    OutputExistsError,
+    RunInterrupted,
+    SceneError,
+    SetupError,
+)
 from .lammps_build import Build, find_build
 from .plan import Plan, prepare
 from .quoting import output_folder_value
@@ -76,17 +82,25 @@ def job_description(plan: Plan) -> dict:
         "wall_velocity": {"top": list(scene.walls.top), "bottom": list(scene.walls.bottom)},
         "body_force": list(scene.body_force),
         "initial_velocity": scene.initial_velocity,
-        "bodies": [{
-            "index": bg.body.index, "shape": bg.body.shape,
-            "half_axes": list(bg.body.half_axes), "center": list(bg.body.center),
-            "orientation": list(bg.body.orientation),
-            "density": bg.body.density or scene.fluid.density,
-            "velocity": list(bg.body.velocity),
-            "points_file": bg.body.points_file, "n_particles": bg.n_particles,
-            "particle_mass": mass, "mass": mass * bg.n_particles,
-            "volume": bg.n_particles / geo.lattice_number_density,
-            "center_of_mass": bg.center_of_mass.tolist(), "extent": bg.extent,
-        } for bg, mass in zip(geo.bodies, num.body_mass)],
+        "bodies": [
+            {
+                "index": bg.body.index,
+                "shape": bg.body.shape,
+                "half_axes": list(bg.body.half_axes),
+                "center": list(bg.body.center),
+                "orientation": list(bg.body.orientation),
+                "density": bg.body.density or scene.fluid.density,
+                "velocity": list(bg.body.velocity),
+                "points_file": bg.body.points_file,
+                "n_particles": bg.n_particles,
+                "particle_mass": mass,
+                "mass": mass * bg.n_particles,
+                "volume": bg.n_particles / geo.lattice_number_density,
+                "center_of_mass": bg.center_of_mass.tolist(),
+                "extent": bg.extent,
+            }
+            for bg, mass in zip(geo.bodies, num.body_mass)
+        ],
         "contact": None if num.contact is None else dict(num.contact.__dict__),
         "comm_cutoff": num.comm_cutoff,
         "lammps_susp_version": _package_version(),
@@ -107,15 +121,30 @@ def _whole(value, what: str) -> int:
 
 def kokkos_job(build: Build, gpus: int | None) -> dict:
     """What job.json records of a KOKKOS build for the driver."""
-    return {"build": str(build.folder), "backend": build.backend, "arch": build.arch,
-            "lammps_version": build.lammps_version, "python_dir": str(build.python_dir),
-            "plugin": str(build.plugin), "gpus": gpus if build.gpu else None}
+    return {
+        "build": str(build.folder),
+        "backend": build.backend,
+        "arch": build.arch,
+        "lammps_version": build.lammps_version,
+        "python_dir": str(build.python_dir),
+        "plugin": str(build.plugin),
+        "gpus": gpus if build.gpu else None,
+    }
 
 
-def run(scene: Scene | str | Path, out: str | Path, *, np: int = 1, threads: int = 1,
-        overwrite: bool = False, progress: bool = True, resume: bool = False,
-        kokkos: bool | str | Path = False, gpus: int | None = None,
-        warn=None) -> RunResult:
+def run(
+    scene: Scene | str | Path,
+    out: str | Path,
+    *,
+    np: int = 1,
+    threads: int = 1,
+    overwrite: bool = False,
+    progress: bool = True,
+    resume: bool = False,
+    kokkos: bool | str | Path = False,
+    gpus: int | None = None,
+    warn=None,
+) -> RunResult:
     """Simulate a scene into the folder ``out`` with ``np`` MPI ranks of ``threads`` OpenMP
     threads each (threads > 1: the /omp styles, LAMMPS's -sf omp -pk omp N).
 
@@ -138,11 +167,14 @@ def run(scene: Scene | str | Path, out: str | Path, *, np: int = 1, threads: int
     if gpus is not None:
         _whole(gpus, "GPUs")
     if kokkos or gpus is not None:
-        build = find_build(None if kokkos is True or not kokkos else kokkos,
-                           backend="cuda" if gpus is not None else None)
+        build = find_build(
+            None if kokkos is True or not kokkos else kokkos,
+            backend="cuda" if gpus is not None else None,
+        )
         if gpus is not None and not build.gpu:
-            raise SetupError(f"--gpus needs a CUDA build of LAMMPS; {build.folder} is a "
-                             f"{build.backend} build")
+            raise SetupError(
+                f"--gpus needs a CUDA build of LAMMPS; {build.folder} is a {build.backend} build"
+            )
         if build.gpu and gpus is None:
             gpus = 1
     plan = prepare(scene)
@@ -160,18 +192,21 @@ def run(scene: Scene | str | Path, out: str | Path, *, np: int = 1, threads: int
     else:
         outputs.prepare_folder(out, overwrite)
         (out / outputs.INPUT).write_text(render_input(plan, kokkos=on_kokkos))
-        (out / outputs.RESUME_INPUT).write_text(render_input(plan, resume=True,
-                                                             kokkos=on_kokkos))
+        (out / outputs.RESUME_INPUT).write_text(render_input(plan, resume=True, kokkos=on_kokkos))
         source = Path(plan.scene.source)
         if source.is_file():
             shutil.copyfile(source, out / outputs.SCENE_COPY)
-        outputs.write_json(out / outputs.JOB, {**job_description(plan),
-                                               "warnings": report.warnings,
-                                               "monitors": monitors(plan),
-                                               "restart_every": plan.numerics.restart_every,
-                                               "threads": threads,
-                                               "kokkos": kokkos_job(build, gpus) if build
-                                               else None})
+        outputs.write_json(
+            out / outputs.JOB,
+            {
+                **job_description(plan),
+                "warnings": report.warnings,
+                "monitors": monitors(plan),
+                "restart_every": plan.numerics.restart_every,
+                "threads": threads,
+                "kokkos": kokkos_job(build, gpus) if build else None,
+            },
+        )
 
     progress = progress and sys.stderr.isatty()
     if on_kokkos:
@@ -179,8 +214,9 @@ def run(scene: Scene | str | Path, out: str | Path, *, np: int = 1, threads: int
         summary, signum = _run_mpi(out, np, progress, resume_from, threads=threads)
     elif np == 1:
         with driver.StopRequests() as stop:
-            summary = driver.execute(out, progress=progress, resume=resume,
-                                     resume_from=resume_from, stop=stop)
+            summary = driver.execute(
+                out, progress=progress, resume=resume, resume_from=resume_from, stop=stop
+            )
         signum = stop.signum
     else:
         summary, signum = _run_mpi(out, np, progress, resume_from)
@@ -199,16 +235,20 @@ def _check_resumable(plan: Plan, out: Path, kokkos: bool = False) -> dict:
     if not (out / outputs.JOB).exists() or not (out / outputs.INPUT).exists():
         raise OutputExistsError(f"'{out}' holds no run to resume (no {outputs.JOB})")
     if not (out / outputs.PROGRESS).exists():
-        raise OutputExistsError(f"'{out}' has no restart file to resume from (no "
-                                f"{outputs.PROGRESS}): run it again with --overwrite")
+        raise OutputExistsError(
+            f"'{out}' has no restart file to resume from (no "
+            f"{outputs.PROGRESS}): run it again with --overwrite"
+        )
     job = outputs.read_json(out / outputs.JOB)
     was_kokkos = bool(job.get("kokkos"))
     if was_kokkos != kokkos:
         started = "a KOKKOS build (--kokkos)" if was_kokkos else "the CPU styles (no --kokkos)"
         raise SceneError(f"the run in '{out}' started on {started}: resume it the same way")
     if (out / outputs.INPUT).read_text() != render_input(plan, kokkos=kokkos):
-        raise SceneError(f"{plan.scene.source}: the scene differs from the one the run in "
-                         f"'{out}' started with: resume with the same scene")
+        raise SceneError(
+            f"{plan.scene.source}: the scene differs from the one the run in "
+            f"'{out}' started with: resume with the same scene"
+        )
     summary = out / outputs.SUMMARY
     if summary.exists() and outputs.read_json(summary).get("status") == "ok":
         raise OutputExistsError(f"the run in '{out}' is complete: nothing to resume")
@@ -220,8 +260,7 @@ def _check_resumable(plan: Plan, out: Path, kokkos: bool = False) -> dict:
     return outputs.resume_point(out, check=check)
 
 
-def lammps_reads_restart(path: Path, natoms: int | None = None, threads: int = 1
-                         ) -> str | None:
+def lammps_reads_restart(path: Path, natoms: int | None = None, threads: int = 1) -> str | None:
     """Why LAMMPS (the wheel's, with the plugin) cannot read the restart file ``path``, or
     None when a throwaway instance reads it, with ``natoms`` particles when given."""
     _env.prepare()
@@ -250,8 +289,9 @@ RANK_GRACE_S = 5.0
 FINISH_GRACE_S = 20.0
 
 
-def _run_mpi(out: Path, np: int, progress: bool, resume_from: str | None = None,
-             threads: int | None = None) -> tuple[dict, int | None]:
+def _run_mpi(
+    out: Path, np: int, progress: bool, resume_from: str | None = None, threads: int | None = None
+) -> tuple[dict, int | None]:
     """Run the driver on ``np`` ranks under the mpich wheel's mpirun; returns the summary
     and the signal that stopped the run (None).
 
@@ -266,12 +306,18 @@ def _run_mpi(out: Path, np: int, progress: bool, resume_from: str | None = None,
     if launcher is None:
         raise SetupError("mpirun of the mpich wheel not found: install lammps[mpi]")
     _env.prepare()  # LD_LIBRARY_PATH for the ranks
-    cmd = [str(launcher), "-np", str(np), *_env.python_module_command("lammps_susp.driver"),
-           str(out)]
+    cmd = [
+        str(launcher),
+        "-np",
+        str(np),
+        *_env.python_module_command("lammps_susp.driver"),
+        str(out),
+    ]
     if resume_from:
         cmd += ["--resume", resume_from]
-    env = dict(os.environ, **{driver.PROGRESS_ENV: "1" if progress else "0",
-                              driver.STATUS_ENV: "1"})
+    env = dict(
+        os.environ, **{driver.PROGRESS_ENV: "1" if progress else "0", driver.STATUS_ENV: "1"}
+    )
     if threads is not None:
         # Kokkos's OpenMP threads: as many as asked, bound to cores when one rank has the
         # machine (Kokkos warns when the binding is left unset)
@@ -283,8 +329,14 @@ def _run_mpi(out: Path, np: int, progress: bool, resume_from: str | None = None,
     earlier = _stamp(summary_path)  # an interrupted run's summary.json, when resuming
     reader = _RankOutput()
     with _Forwarder() as forwarder:
-        proc = subprocess.Popen(cmd, env=env, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
-                                start_new_session=True, preexec_fn=_die_with_parent())
+        proc = subprocess.Popen(
+            cmd,
+            env=env,
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.PIPE,
+            start_new_session=True,
+            preexec_fn=_die_with_parent(),
+        )
         forwarder.start(proc)
         reader.start(proc.stdout)
         try:
@@ -306,21 +358,25 @@ def _run_mpi(out: Path, np: int, progress: bool, resume_from: str | None = None,
     if signum is not None and not stopped and reader.status is None:
         # killed by a second signal, or by the first before the ranks could take it
         point = _newest_restart(out)
-        hint = (f"resume with --resume (restart file {point['restart']}, step "
-                f"{point['step']})" if point else "no restart file recorded: run it again with "
-                "--overwrite")
+        hint = (
+            f"resume with --resume (restart file {point['restart']}, step {point['step']})"
+            if point
+            else "no restart file recorded: run it again with --overwrite"
+        )
         return {"status": f"interrupted (the {np} ranks were stopped at once); {hint}"}, signum
     if reader.error is not None:
         raise LammpsRunError(f"the {np}-rank run in '{out}' could not run: {reader.error}")
-    if reader.status is not None and (summary is None or summary.get("status") !=
-                                      reader.status):
+    if reader.status is not None and (summary is None or summary.get("status") != reader.status):
         # summary.json could not be written (or is an earlier one): rank 0's word
         return {**(summary or {}), "status": reader.status}, signum
     if summary is None:
-        why = f"exit status {returncode}" + (f", {reader.exit_string}"
-                                             if reader.exit_string else "")
-        raise LammpsRunError(f"the {np}-rank run in '{out}' ended ({why}) without writing "
-                             f"{outputs.SUMMARY}; see {out / outputs.LOG}")
+        why = f"exit status {returncode}" + (
+            f", {reader.exit_string}" if reader.exit_string else ""
+        )
+        raise LammpsRunError(
+            f"the {np}-rank run in '{out}' ended ({why}) without writing "
+            f"{outputs.SUMMARY}; see {out / outputs.LOG}"
+        )
     return summary, signum
 
 
@@ -350,11 +406,13 @@ def _wait(proc: subprocess.Popen, reader: "_RankOutput") -> int:
         try:
             return proc.wait(timeout=0.2)
         except subprocess.TimeoutExpired:
-            if reader.status_at is not None and \
-                    time.monotonic() - reader.status_at > FINISH_GRACE_S:
+            if (
+                reader.status_at is not None
+                and time.monotonic() - reader.status_at > FINISH_GRACE_S
+            ):
                 reader.exit_string = reader.exit_string or (
-                    f"ranks still running {FINISH_GRACE_S:g} s after rank 0 had finished, "
-                    "killed")
+                    f"ranks still running {FINISH_GRACE_S:g} s after rank 0 had finished, killed"
+                )
                 proc.kill()
                 return proc.wait()
 
@@ -422,7 +480,7 @@ class _RankOutput:
             for marker, field in ((driver.RANK_MARKER, None), (driver.STATUS_MARKER, "s")):
                 if line.startswith(marker):
                     try:
-                        data = json.loads(line[len(marker):])
+                        data = json.loads(line[len(marker) :])
                     except json.JSONDecodeError:
                         break
                     if field is None:

@@ -148,7 +148,9 @@ class SizeSpec:
 
     @property
     def mean(self) -> float:
-        return {"fixed": self.p1, "uniform": 0.5 * (self.p1 + self.p2), "normal": self.p1}[self.kind]
+        return {"fixed": self.p1, "uniform": 0.5 * (self.p1 + self.p2), "normal": self.p1}[
+            self.kind
+        ]
 
     def sample(self, rng) -> float:
         if self.kind == "fixed":
@@ -230,8 +232,14 @@ class _Table:
     ``known``: every key the table can hold; a key outside it that resembles a missing
     required key is named as unknown, with that key suggested."""
 
-    def __init__(self, data: Any, table: str, source: str, label: str | None = None,
-                 known: tuple[str, ...] = ()):
+    def __init__(
+        self,
+        data: Any,
+        table: str,
+        source: str,
+        label: str | None = None,
+        known: tuple[str, ...] = (),
+    ):
         self.table, self.source = table, source
         self.label = label or f"[{table}]"
         if not isinstance(data, dict):
@@ -260,8 +268,7 @@ class _Table:
                 strangers = [k for k in self.data if k not in self.known and k not in self.used]
                 for k in strangers:
                     if difflib.get_close_matches(str(k), [key], n=1, cutoff=0.6):
-                        self.fail(f"{self.label} unknown key {_shown(k)} (did you mean "
-                                  f"{key!r}?)")
+                        self.fail(f"{self.label} unknown key {_shown(k)} (did you mean {key!r}?)")
                 self.fail(f"{self.label} missing key '{key}' ({what})")
             return None
         return self.data[key]
@@ -271,11 +278,16 @@ class _Table:
             return
         if not MAGNITUDE_MIN <= abs(value) <= MAGNITUDE_MAX:
             zero = "0 or " if signed else ""
-            self._bad(key, value, f"must be {zero}between {MAGNITUDE_MIN:g} and "
-                      f"{MAGNITUDE_MAX:g}{' in magnitude' if signed else ''} ({what}; SI units)")
+            self._bad(
+                key,
+                value,
+                f"must be {zero}between {MAGNITUDE_MIN:g} and "
+                f"{MAGNITUDE_MAX:g}{' in magnitude' if signed else ''} ({what}; SI units)",
+            )
 
-    def real(self, key: str, what: str, *, required=True, positive=True, default=None,
-             bounded=True):
+    def real(
+        self, key: str, what: str, *, required=True, positive=True, default=None, bounded=True
+    ):
         """A finite number; ``positive``: > 0; ``bounded``: its magnitude (unless 0) within
         MAGNITUDE_MIN..MAGNITUDE_MAX."""
         value = self._get(key, required, what)
@@ -295,8 +307,16 @@ class _Table:
             self._magnitude(key, value, what, signed=not positive)
         return value
 
-    def integer(self, key: str, what: str, *, minimum: int, reason: str,
-                maximum: int | None = None, maximum_reason: str = ""):
+    def integer(
+        self,
+        key: str,
+        what: str,
+        *,
+        minimum: int,
+        reason: str,
+        maximum: int | None = None,
+        maximum_reason: str = "",
+    ):
         value = self._get(key, True, what)
         if isinstance(value, float) and value.is_integer():
             value = int(value)
@@ -320,8 +340,12 @@ class _Table:
         vector = tuple(float(x) for x in value)
         for x in vector:
             if x != 0.0 and not MAGNITUDE_MIN <= abs(x) <= MAGNITUDE_MAX:
-                self._bad(key, value, f"each component must be 0 or between {MAGNITUDE_MIN:g} "
-                          f"and {MAGNITUDE_MAX:g} in magnitude ({what}; SI units)")
+                self._bad(
+                    key,
+                    value,
+                    f"each component must be 0 or between {MAGNITUDE_MIN:g} "
+                    f"and {MAGNITUDE_MAX:g} in magnitude ({what}; SI units)",
+                )
         return vector
 
     def string(self, key: str, what: str) -> str:
@@ -377,144 +401,311 @@ class TableSpec:
 _DIMENSIONAL = f"magnitude within {MAGNITUDE_MIN:g} to {MAGNITUDE_MAX:g}"
 _DERIVED = "derived (see Numerics)"
 _SHAPE_SPECS = {
-    "shape": Key(f"one of {', '.join(SHAPES)}", "string", required=True,
-                 allowed=f"{', '.join(SHAPES)}"),
+    "shape": Key(
+        f"one of {', '.join(SHAPES)}", "string", required=True, allowed=f"{', '.join(SHAPES)}"
+    ),
     "radius": Key("sphere radius, m", "number", allowed=f"sphere only; > 0, {_DIMENSIONAL}"),
-    "a": Key("half-axis along the body's x (symmetry axis), m", "number",
-             allowed="spheroid and ellipsoid; > 0"),
-    "b": Key("half-axis along the body's y (equatorial), m", "number",
-             allowed="spheroid and ellipsoid; > 0"),
+    "a": Key(
+        "half-axis along the body's x (symmetry axis), m",
+        "number",
+        allowed="spheroid and ellipsoid; > 0",
+    ),
+    "b": Key(
+        "half-axis along the body's y (equatorial), m",
+        "number",
+        allowed="spheroid and ellipsoid; > 0",
+    ),
     "c": Key("half-axis along the body's z, m", "number", allowed="ellipsoid only; > 0"),
-    "file": Key("CSV or NPY file of body-frame coordinates, m", "string",
-                allowed=f"points only; x, y, z per line (CSV with or without a header, or "
-                        f"whitespace), or a .npy array of shape (n, 3); at most {MAX_POINTS} "
-                        "points; a relative path is relative to the scene file"),
-    "theta": Key("angle between the a-axis and e_y, rad", "number", default="0",
-                 allowed="any finite angle; not with quaternion"),
-    "phi": Key("angle of the a-axis from e_z towards e_x, rad", "number", default="0",
-               allowed="any finite angle; not with quaternion"),
-    "quaternion": Key("[w, x, y, z]", "[w, x, y, z]",
-                      default="the body axes along the lab axes (without theta and phi)",
-                      allowed="four finite numbers, not all zero (normalised); not with "
-                              "theta/phi"),
-    "density": Key("body density, kg/m^3", "number", default="the fluid's (neutrally buoyant)",
-                   allowed=f"> 0, {_DIMENSIONAL}"),
+    "file": Key(
+        "CSV or NPY file of body-frame coordinates, m",
+        "string",
+        allowed=f"points only; x, y, z per line (CSV with or without a header, or "
+        f"whitespace), or a .npy array of shape (n, 3); at most {MAX_POINTS} "
+        "points; a relative path is relative to the scene file",
+    ),
+    "theta": Key(
+        "angle between the a-axis and e_y, rad",
+        "number",
+        default="0",
+        allowed="any finite angle; not with quaternion",
+    ),
+    "phi": Key(
+        "angle of the a-axis from e_z towards e_x, rad",
+        "number",
+        default="0",
+        allowed="any finite angle; not with quaternion",
+    ),
+    "quaternion": Key(
+        "[w, x, y, z]",
+        "[w, x, y, z]",
+        default="the body axes along the lab axes (without theta and phi)",
+        allowed="four finite numbers, not all zero (normalised); not with theta/phi",
+    ),
+    "density": Key(
+        "body density, kg/m^3",
+        "number",
+        default="the fluid's (neutrally buoyant)",
+        allowed=f"> 0, {_DIMENSIONAL}",
+    ),
 }
 #: every table of a scene file and every key each can hold (which of them apply may depend
 #: on others, e.g. the shape)
 SCHEMA = {
-    "scene": TableSpec("the scene's name", required=True, keys={
-        "name": Key("name of the scene", "string", required=True,
-                    allowed=f"at most {NAME_MAX_LENGTH} letters, digits and -_. starting "
-                            "with a letter or digit (it names the run's folder)"),
-    }),
-    "domain": TableSpec("the channel: a box periodic along x (flow) and y (vorticity), walls "
-                        "closing it along z (gradient)", required=True, keys={
-        "lx": Key("box length along x, m", "number", required=True,
-                  allowed=f"> 0; at least 2 x {SUPPORT_FACTOR} dx; rounded to whole lattice "
-                          "spacings"),
-        "ly": Key("box length along y, m", "number", required=True,
-                  allowed=f"> 0; at least 2 x {SUPPORT_FACTOR} dx; rounded to whole lattice "
-                          "spacings"),
-        "height": Key("gap between the walls, m", "number", required=True,
-                      allowed=f"> 0, {_DIMENSIONAL}; between the walls' fluid-side surfaces"),
-        "resolution": Key("particles across the height", "whole number", required=True,
-                          allowed=f"{MIN_RESOLUTION} to {MAX_RESOLUTION}; the lattice "
-                                  "spacing is dx = height/resolution"),
-    }),
-    "fluid": TableSpec("the Newtonian fluid", required=True, keys={
-        "density": Key("rest density, kg/m^3", "number", required=True,
-                       allowed=f"> 0, {_DIMENSIONAL}"),
-        "viscosity": Key("dynamic viscosity, Pa s", "number", required=True,
-                         allowed="> 0; required unless reynolds is given, not with it"),
-        "reynolds": Key("Re = rho U H / mu with U the wall speed", "number",
-                        default="(viscosity given instead)",
-                        allowed="> 0; needs moving walls; gives mu = rho U H / Re with U half "
-                                "the relative wall speed; not with viscosity"),
-        "sound_speed": Key("numerical speed of sound, m/s", "number", default=_DERIVED,
-                           allowed=f"> 0, {_DIMENSIONAL}"),
-        "background_pressure": Key("background pressure p0, Pa", "number", default=_DERIVED,
-                                   allowed=">= 0 (it keeps the pressure positive)"),
-        "transport_pressure": Key("background pressure p_b of the transport velocity, Pa",
-                                  "number", default="0 (off)",
-                                  allowed=">= 0; > 0: the fluid moves with the transport "
-                                          "velocity of that pressure"),
-        "initial_velocity": Key("rest or couette", "string", default="rest",
-                                allowed=f"{', '.join(('rest', 'couette'))}: the fluid at rest, "
-                                        "or the steady wall profile (bodies then start with "
-                                        "its velocity projected on rigid motion)"),
-    }),
-    "walls": TableSpec("the walls' velocities; without the table the walls are at rest", keys={
-        "speed": Key("wall speed U along x, m/s: top +U, bottom -U", "number",
-                     allowed="any sign or 0; not with top/bottom"),
-        "top": Key("top wall velocity, m/s", "[x, y, z]", default="[0, 0, 0]",
-                   allowed="the z component 0 (walls move in their own plane)"),
-        "bottom": Key("bottom wall velocity, m/s", "[x, y, z]", default="[0, 0, 0]",
-                      allowed="the z component 0 (walls move in their own plane)"),
-    }),
-    "body_force": TableSpec("a uniform acceleration of the fluid (and the bodies)", keys={
-        "acceleration": Key("body-force acceleration [gx, gy, gz], m/s^2", "[x, y, z]",
-                            required=True, allowed=f"each component 0 or {_DIMENSIONAL}"),
-    }),
-    "run": TableSpec("how long and how often", required=True, keys={
-        "end_time": Key("simulated time, s", "number", required=True,
-                        allowed=f"> 0, {_DIMENSIONAL}"),
-        "dt": Key("time step, s", "number", default=_DERIVED,
-                  allowed="> 0; refused above the stability limits"),
-        "output_interval": Key("simulated time between outputs, s", "number",
-                               default="end_time/20", allowed="> 0, at most end_time"),
-        "particles_interval": Key("simulated time between frames of the particle dump, s",
-                                  "number", default="output_interval",
-                                  allowed="> 0, at most end_time, not below output_interval; "
-                                          "rounded to whole outputs"),
-        "restart_interval": Key("simulated time between restart files, s", "number",
-                                default="about end_time/20", allowed="> 0; rounded to whole "
-                                                                     "outputs"),
-    }),
-    "bodies": TableSpec("rigid bodies, any number", array=True, keys={
-        **_SHAPE_SPECS,
-        "center": Key("centre of the body [x, y, z], m; z from the bottom wall", "[x, y, z]",
-                      required=True, allowed="at least one lattice spacing from the walls "
-                                             "and the other bodies, surface to surface"),
-        "velocity": Key("initial velocity of the body [vx, vy, vz], m/s", "[x, y, z]",
-                        default="[0, 0, 0]"),
-    }),
-    "random_bodies": TableSpec("bodies placed at random, any number of entries", array=True,
-                               keys={
-        **_SHAPE_SPECS,
-        "count": Key("number of bodies", "whole number", allowed=f"1 to {MAX_COUNT}; not "
-                                                                 "with volume_fraction"),
-        "volume_fraction": Key("solid volume fraction of the fluid gap", "number",
-                               allowed="> 0, below 0.5; of lx ly H, reached or just passed; "
-                                       "not with count"),
-        "orientation": Key("random or fixed", "string", default="random",
-                           allowed="random (uniform over all rotations) or fixed (with "
-                                   "theta/phi or quaternion)"),
-    }),
-    "distribution": TableSpec("a half-axis of [[random_bodies]] drawn at random: "
-                              "radius = { distribution = ..., ... }", keys={
-        "distribution": Key("uniform or normal", "string", required=True,
-                            allowed="uniform (min, max) or normal (mean, std)"),
-        "min": Key("smallest value, m", "number", allowed="uniform; > 0"),
-        "max": Key("largest value, m", "number", allowed="uniform; > min"),
-        "mean": Key("mean, m", "number", allowed="normal; > 0"),
-        "std": Key("standard deviation, m", "number",
-                   allowed="normal; >= 0 and mean - 3 std > 0 (truncated at 3 standard "
-                           "deviations)"),
-    }),
-    "placement": TableSpec("the random placement", keys={
-        "seed": Key("seed of the random placement", "whole number", default="0",
-                    allowed=">= 0; the same seed gives the same suspension"),
-        "max_attempts": Key("tries per body", "whole number", default=f"{Placement.max_attempts}",
-                            allowed=f"1 to {MAX_ATTEMPTS}"),
-    }),
-    "contact": TableSpec("the repulsion between bodies (used with two or more)", keys={
-        "f0": Key("repulsion magnitude F0, N m", "number", default=_DERIVED,
-                  allowed=f"> 0, {_DIMENSIONAL}"),
-        "tau": Key("inverse range of the repulsion, 1/m", "number", default=_DERIVED,
-                   allowed=f"> 0, {_DIMENSIONAL}"),
-        "walls": Key("true: bodies also repel the walls", "true or false", default="false"),
-    }),
+    "scene": TableSpec(
+        "the scene's name",
+        required=True,
+        keys={
+            "name": Key(
+                "name of the scene",
+                "string",
+                required=True,
+                allowed=f"at most {NAME_MAX_LENGTH} letters, digits and -_. starting "
+                "with a letter or digit (it names the run's folder)",
+            ),
+        },
+    ),
+    "domain": TableSpec(
+        "the channel: a box periodic along x (flow) and y (vorticity), walls "
+        "closing it along z (gradient)",
+        required=True,
+        keys={
+            "lx": Key(
+                "box length along x, m",
+                "number",
+                required=True,
+                allowed=f"> 0; at least 2 x {SUPPORT_FACTOR} dx; rounded to whole lattice spacings",
+            ),
+            "ly": Key(
+                "box length along y, m",
+                "number",
+                required=True,
+                allowed=f"> 0; at least 2 x {SUPPORT_FACTOR} dx; rounded to whole lattice spacings",
+            ),
+            "height": Key(
+                "gap between the walls, m",
+                "number",
+                required=True,
+                allowed=f"> 0, {_DIMENSIONAL}; between the walls' fluid-side surfaces",
+            ),
+            "resolution": Key(
+                "particles across the height",
+                "whole number",
+                required=True,
+                allowed=f"{MIN_RESOLUTION} to {MAX_RESOLUTION}; the lattice "
+                "spacing is dx = height/resolution",
+            ),
+        },
+    ),
+    "fluid": TableSpec(
+        "the Newtonian fluid",
+        required=True,
+        keys={
+            "density": Key(
+                "rest density, kg/m^3", "number", required=True, allowed=f"> 0, {_DIMENSIONAL}"
+            ),
+            "viscosity": Key(
+                "dynamic viscosity, Pa s",
+                "number",
+                required=True,
+                allowed="> 0; required unless reynolds is given, not with it",
+            ),
+            "reynolds": Key(
+                "Re = rho U H / mu with U the wall speed",
+                "number",
+                default="(viscosity given instead)",
+                allowed="> 0; needs moving walls; gives mu = rho U H / Re with U half "
+                "the relative wall speed; not with viscosity",
+            ),
+            "sound_speed": Key(
+                "numerical speed of sound, m/s",
+                "number",
+                default=_DERIVED,
+                allowed=f"> 0, {_DIMENSIONAL}",
+            ),
+            "background_pressure": Key(
+                "background pressure p0, Pa",
+                "number",
+                default=_DERIVED,
+                allowed=">= 0 (it keeps the pressure positive)",
+            ),
+            "transport_pressure": Key(
+                "background pressure p_b of the transport velocity, Pa",
+                "number",
+                default="0 (off)",
+                allowed=">= 0; > 0: the fluid moves with the transport velocity of that pressure",
+            ),
+            "initial_velocity": Key(
+                "rest or couette",
+                "string",
+                default="rest",
+                allowed=f"{', '.join(('rest', 'couette'))}: the fluid at rest, "
+                "or the steady wall profile (bodies then start with "
+                "its velocity projected on rigid motion)",
+            ),
+        },
+    ),
+    "walls": TableSpec(
+        "the walls' velocities; without the table the walls are at rest",
+        keys={
+            "speed": Key(
+                "wall speed U along x, m/s: top +U, bottom -U",
+                "number",
+                allowed="any sign or 0; not with top/bottom",
+            ),
+            "top": Key(
+                "top wall velocity, m/s",
+                "[x, y, z]",
+                default="[0, 0, 0]",
+                allowed="the z component 0 (walls move in their own plane)",
+            ),
+            "bottom": Key(
+                "bottom wall velocity, m/s",
+                "[x, y, z]",
+                default="[0, 0, 0]",
+                allowed="the z component 0 (walls move in their own plane)",
+            ),
+        },
+    ),
+    "body_force": TableSpec(
+        "a uniform acceleration of the fluid (and the bodies)",
+        keys={
+            "acceleration": Key(
+                "body-force acceleration [gx, gy, gz], m/s^2",
+                "[x, y, z]",
+                required=True,
+                allowed=f"each component 0 or {_DIMENSIONAL}",
+            ),
+        },
+    ),
+    "run": TableSpec(
+        "how long and how often",
+        required=True,
+        keys={
+            "end_time": Key(
+                "simulated time, s", "number", required=True, allowed=f"> 0, {_DIMENSIONAL}"
+            ),
+            "dt": Key(
+                "time step, s",
+                "number",
+                default=_DERIVED,
+                allowed="> 0; refused above the stability limits",
+            ),
+            "output_interval": Key(
+                "simulated time between outputs, s",
+                "number",
+                default="end_time/20",
+                allowed="> 0, at most end_time",
+            ),
+            "particles_interval": Key(
+                "simulated time between frames of the particle dump, s",
+                "number",
+                default="output_interval",
+                allowed="> 0, at most end_time, not below output_interval; "
+                "rounded to whole outputs",
+            ),
+            "restart_interval": Key(
+                "simulated time between restart files, s",
+                "number",
+                default="about end_time/20",
+                allowed="> 0; rounded to whole outputs",
+            ),
+        },
+    ),
+    "bodies": TableSpec(
+        "rigid bodies, any number",
+        array=True,
+        keys={
+            **_SHAPE_SPECS,
+            "center": Key(
+                "centre of the body [x, y, z], m; z from the bottom wall",
+                "[x, y, z]",
+                required=True,
+                allowed="at least one lattice spacing from the walls "
+                "and the other bodies, surface to surface",
+            ),
+            "velocity": Key(
+                "initial velocity of the body [vx, vy, vz], m/s", "[x, y, z]", default="[0, 0, 0]"
+            ),
+        },
+    ),
+    "random_bodies": TableSpec(
+        "bodies placed at random, any number of entries",
+        array=True,
+        keys={
+            **_SHAPE_SPECS,
+            "count": Key(
+                "number of bodies",
+                "whole number",
+                allowed=f"1 to {MAX_COUNT}; not with volume_fraction",
+            ),
+            "volume_fraction": Key(
+                "solid volume fraction of the fluid gap",
+                "number",
+                allowed="> 0, below 0.5; of lx ly H, reached or just passed; not with count",
+            ),
+            "orientation": Key(
+                "random or fixed",
+                "string",
+                default="random",
+                allowed="random (uniform over all rotations) or fixed (with "
+                "theta/phi or quaternion)",
+            ),
+        },
+    ),
+    "distribution": TableSpec(
+        "a half-axis of [[random_bodies]] drawn at random: radius = { distribution = ..., ... }",
+        keys={
+            "distribution": Key(
+                "uniform or normal",
+                "string",
+                required=True,
+                allowed="uniform (min, max) or normal (mean, std)",
+            ),
+            "min": Key("smallest value, m", "number", allowed="uniform; > 0"),
+            "max": Key("largest value, m", "number", allowed="uniform; > min"),
+            "mean": Key("mean, m", "number", allowed="normal; > 0"),
+            "std": Key(
+                "standard deviation, m",
+                "number",
+                allowed="normal; >= 0 and mean - 3 std > 0 (truncated at 3 standard deviations)",
+            ),
+        },
+    ),
+    "placement": TableSpec(
+        "the random placement",
+        keys={
+            "seed": Key(
+                "seed of the random placement",
+                "whole number",
+                default="0",
+                allowed=">= 0; the same seed gives the same suspension",
+            ),
+            "max_attempts": Key(
+                "tries per body",
+                "whole number",
+                default=f"{Placement.max_attempts}",
+                allowed=f"1 to {MAX_ATTEMPTS}",
+            ),
+        },
+    ),
+    "contact": TableSpec(
+        "the repulsion between bodies (used with two or more)",
+        keys={
+            "f0": Key(
+                "repulsion magnitude F0, N m",
+                "number",
+                default=_DERIVED,
+                allowed=f"> 0, {_DIMENSIONAL}",
+            ),
+            "tau": Key(
+                "inverse range of the repulsion, 1/m",
+                "number",
+                default=_DERIVED,
+                allowed=f"> 0, {_DIMENSIONAL}",
+            ),
+            "walls": Key("true: bodies also repel the walls", "true or false", default="false"),
+        },
+    ),
 }
 _TABLES = tuple(name for name in SCHEMA if name != "distribution")
 #: every key each table can hold
@@ -542,9 +733,11 @@ def load_scene(path: str | Path) -> Scene:
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as err:
-        line = raw[:err.start].count(b"\n") + 1
-        raise SceneError(f"{name}: not UTF-8 text (byte {raw[err.start]:#04x} at line {line}): "
-                         "a scene file is TOML, which is UTF-8") from None
+        line = raw[: err.start].count(b"\n") + 1
+        raise SceneError(
+            f"{name}: not UTF-8 text (byte {raw[err.start]:#04x} at line {line}): "
+            "a scene file is TOML, which is UTF-8"
+        ) from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
@@ -558,8 +751,9 @@ def _shown_path(path: Path) -> str:
     """A path for messages and the rendered input's header: undecodable bytes and control
     characters escaped, so that it stays on one line."""
     text = str(path)
-    if any(ch in text for ch in "\n\r") or any(ord(ch) < 32 or "\udc80" <= ch <= "\udcff"
-                                             for ch in text):
+    if any(ch in text for ch in "\n\r") or any(
+        ord(ch) < 32 or "\udc80" <= ch <= "\udcff" for ch in text
+    ):
         return ascii(text)[1:-1]
     return text
 
@@ -570,8 +764,9 @@ def scene_from_dict(data: dict, source: str = "<scene>") -> Scene:
         raise SceneError(f"{source}: a scene is a set of tables, got {type(data).__name__}")
     for name in data:
         if name not in _TABLES:
-            raise SceneError(f"{source}: unknown table [{_shown(name)[1:-1]}] "
-                             f"{_suggestion(name, _TABLES)}")
+            raise SceneError(
+                f"{source}: unknown table [{_shown(name)[1:-1]}] {_suggestion(name, _TABLES)}"
+            )
     for name in ("scene", "domain", "fluid", "run"):
         if name not in data:
             raise SceneError(f"{source}: missing table [{name}]")
@@ -579,8 +774,12 @@ def scene_from_dict(data: dict, source: str = "<scene>") -> Scene:
     t = _Table(data["scene"], "scene", source, known=_KEYS["scene"])
     name = t.string("name", _what("scene", "name"))
     if len(name) > NAME_MAX_LENGTH or not NAME_PATTERN.fullmatch(name):
-        t._bad("name", name, f"must be at most {NAME_MAX_LENGTH} letters, digits and -_. "
-               "starting with a letter or digit (it names the run's folder)")
+        t._bad(
+            "name",
+            name,
+            f"must be at most {NAME_MAX_LENGTH} letters, digits and -_. "
+            "starting with a letter or digit (it names the run's folder)",
+        )
     t.finish()
 
     domain = _read_domain(_Table(data["domain"], "domain", source, known=_KEYS["domain"]))
@@ -598,15 +797,28 @@ def scene_from_dict(data: dict, source: str = "<scene>") -> Scene:
     run = _read_run(_Table(data["run"], "run", source, known=_KEYS["run"]))
     bodies = _read_bodies(data.get("bodies", []), domain, source)
     populations = _read_populations(data.get("random_bodies", []), domain, source)
-    placement = _read_placement(_Table(data.get("placement", {}), "placement", source,
-                                       known=_KEYS["placement"]))
-    contact = _read_contact(_Table(data.get("contact", {}), "contact", source,
-                                   known=_KEYS["contact"]))
+    placement = _read_placement(
+        _Table(data.get("placement", {}), "placement", source, known=_KEYS["placement"])
+    )
+    contact = _read_contact(
+        _Table(data.get("contact", {}), "contact", source, known=_KEYS["contact"])
+    )
     initial = fluid_initial
-    return Scene(name=name, domain=domain, fluid=fluid, walls=walls, body_force=body_force,
-                 run=run, bodies=bodies, populations=populations, placement=placement,
-                 contact=contact, initial_velocity=initial,
-                 source=source, data=copy.deepcopy(data))
+    return Scene(
+        name=name,
+        domain=domain,
+        fluid=fluid,
+        walls=walls,
+        body_force=body_force,
+        run=run,
+        bodies=bodies,
+        populations=populations,
+        placement=placement,
+        contact=contact,
+        initial_velocity=initial,
+        source=source,
+        data=copy.deepcopy(data),
+    )
 
 
 def _read_domain(t: _Table) -> Domain:
@@ -614,17 +826,23 @@ def _read_domain(t: _Table) -> Domain:
     ly = t.real("ly", _what("domain", "ly"))
     height = t.real("height", _what("domain", "height"))
     resolution = t.integer(
-        "resolution", _what("domain", "resolution"), minimum=MIN_RESOLUTION,
+        "resolution",
+        _what("domain", "resolution"),
+        minimum=MIN_RESOLUTION,
         reason=f"twice the kernel support of {SUPPORT_FACTOR} lattice spacings, so the middle "
-               "of the channel is resolved", maximum=MAX_RESOLUTION,
-        maximum_reason="a cube of that many particles across would hold 1e15 of them")
+        "of the channel is resolved",
+        maximum=MAX_RESOLUTION,
+        maximum_reason="a cube of that many particles across would hold 1e15 of them",
+    )
     t.finish()
     dx = height / resolution
     shortest = 2.0 * SUPPORT_FACTOR * dx
     for key, value in (("lx", lx), ("ly", ly)):
         if round(value / dx) * dx < shortest * (1.0 - 1e-12):
-            t.fail(f"[domain] {key} = {value!r}: too short for the kernel support; must be at "
-                   f"least 2 x {SUPPORT_FACTOR} dx = {shortest:.6g} m at dx = {dx:.6g} m")
+            t.fail(
+                f"[domain] {key} = {value!r}: too short for the kernel support; must be at "
+                f"least 2 x {SUPPORT_FACTOR} dx = {shortest:.6g} m at dx = {dx:.6g} m"
+            )
     return Domain(lx=lx, ly=ly, height=height, resolution=resolution)
 
 
@@ -640,8 +858,10 @@ def _read_walls(t: _Table) -> Walls:
         bottom = t.vector("bottom", _what("walls", "bottom"), required=False, default=zero)
         for key, vec in (("top", top), ("bottom", bottom)):
             if vec[2] != 0.0:
-                t.fail(f"[walls] {key} = {list(vec)!r}: the z component must be 0 (walls move "
-                       "in their own plane)")
+                t.fail(
+                    f"[walls] {key} = {list(vec)!r}: the z component must be 0 (walls move "
+                    "in their own plane)"
+                )
         walls = Walls(top=top, bottom=bottom)
     t.used.update({"speed", "top", "bottom"})
     t.finish()
@@ -657,29 +877,44 @@ def _read_fluid(t: _Table, domain: Domain, walls: Walls) -> Fluid:
         reynolds = t.real("reynolds", _what("fluid", "reynolds"))
         speed = walls.reference_speed
         if speed == 0.0:
-            t.fail("[fluid] reynolds needs moving walls (Re = rho U H / mu with U half the "
-                   "relative wall speed); give viscosity instead")
+            t.fail(
+                "[fluid] reynolds needs moving walls (Re = rho U H / mu with U half the "
+                "relative wall speed); give viscosity instead"
+            )
         viscosity = density * speed * domain.height / reynolds
         if not MAGNITUDE_MIN <= viscosity <= MAGNITUDE_MAX:
-            t._bad("reynolds", reynolds, f"gives the viscosity rho U H / Re = {viscosity:.4g} "
-                   f"Pa s, outside {MAGNITUDE_MIN:g} to {MAGNITUDE_MAX:g} (SI units)")
+            t._bad(
+                "reynolds",
+                reynolds,
+                f"gives the viscosity rho U H / Re = {viscosity:.4g} "
+                f"Pa s, outside {MAGNITUDE_MIN:g} to {MAGNITUDE_MAX:g} (SI units)",
+            )
     else:
         viscosity = t.real("viscosity", _what("fluid", "viscosity"))
     t.used.update({"viscosity", "reynolds"})
     sound_speed = t.real("sound_speed", _what("fluid", "sound_speed"), required=False)
-    background = t.real("background_pressure", _what("fluid", "background_pressure"),
-                        required=False, positive=False)
+    background = t.real(
+        "background_pressure", _what("fluid", "background_pressure"), required=False, positive=False
+    )
     if background is not None and background < 0.0:
-        t.fail(f"[fluid] background_pressure = {background!r}: must be >= 0 (it keeps the "
-               "pressure positive)")
-    transport = t.real("transport_pressure", _what("fluid", "transport_pressure"),
-                       required=False, positive=False)
+        t.fail(
+            f"[fluid] background_pressure = {background!r}: must be >= 0 (it keeps the "
+            "pressure positive)"
+        )
+    transport = t.real(
+        "transport_pressure", _what("fluid", "transport_pressure"), required=False, positive=False
+    )
     if transport is not None and transport < 0.0:
         t.fail(f"[fluid] transport_pressure = {transport!r}: must be >= 0 (0: off)")
     t.finish()
-    return Fluid(density=density, viscosity=viscosity, sound_speed=sound_speed,
-                 background_pressure=background, reynolds=reynolds,
-                 transport_pressure=transport or 0.0)
+    return Fluid(
+        density=density,
+        viscosity=viscosity,
+        sound_speed=sound_speed,
+        background_pressure=background,
+        reynolds=reynolds,
+        transport_pressure=transport or 0.0,
+    )
 
 
 def _read_run(t: _Table) -> RunSettings:
@@ -690,13 +925,16 @@ def _read_run(t: _Table) -> RunSettings:
         t.fail(f"[run] output_interval = {interval!r}: must not exceed end_time = {end_time!r}")
     particles = t.real("particles_interval", _what("run", "particles_interval"), required=False)
     if particles is not None and particles > end_time:
-        t.fail(f"[run] particles_interval = {particles!r}: must not exceed end_time = "
-               f"{end_time!r}")
-    restart = t.real("restart_interval", _what("run", "restart_interval"),
-                     required=False)
+        t.fail(f"[run] particles_interval = {particles!r}: must not exceed end_time = {end_time!r}")
+    restart = t.real("restart_interval", _what("run", "restart_interval"), required=False)
     t.finish()
-    return RunSettings(end_time=end_time, dt=dt, output_interval=interval,
-                       particles_interval=particles, restart_interval=restart)
+    return RunSettings(
+        end_time=end_time,
+        dt=dt,
+        output_interval=interval,
+        particles_interval=particles,
+        restart_interval=restart,
+    )
 
 
 def _read_initial_velocity(t: _Table) -> str:
@@ -709,6 +947,7 @@ def _read_initial_velocity(t: _Table) -> str:
 
 
 # ---------------------------------------------------------------------------- bodies
+
 
 def _read_bodies(entries: Any, domain: Domain, source: str) -> tuple[Body, ...]:
     if isinstance(entries, dict):
@@ -754,8 +993,10 @@ def _read_distribution(t: _Table, key: str, value: dict, what: str) -> SizeSpec:
     elif kind == "normal":
         mean, std = d.real("mean", what), d.real("std", what, positive=False)
         if std < 0.0 or mean - 3.0 * std <= 0.0:
-            d.fail(f"{d.label}: std = {std!r} must be >= 0 and leave mean - 3 std > 0 (the "
-                   "distribution is truncated at 3 standard deviations)")
+            d.fail(
+                f"{d.label}: std = {std!r} must be >= 0 and leave mean - 3 std > 0 (the "
+                "distribution is truncated at 3 standard deviations)"
+            )
         spec = SizeSpec("normal", mean, std)
     else:
         d._bad("distribution", kind, "must be uniform or normal")
@@ -771,56 +1012,85 @@ def _half_axes(shape: str, values: dict) -> Vector:
     return (values["a"], values["b"], values["c"])
 
 
-def _check_thickness(t: _Table, shape: str, thinnest_half_axis: float, dx: float,
-                     what: str = "") -> None:
+def _check_thickness(
+    t: _Table, shape: str, thinnest_half_axis: float, dx: float, what: str = ""
+) -> None:
     thinnest = 2.0 * thinnest_half_axis + (dx if shape == "points" else 0.0)
     if thinnest < 2.0 * dx * (1.0 - 1e-12):
         kind = "extent" if shape == "points" else "axis"
-        t.fail(f"{t.label} is too thin to resolve: its thinnest {kind}{what} is {thinnest:.4g} "
-               f"m, less than two lattice spacings (2 dx = {2 * dx:.4g} m)")
+        t.fail(
+            f"{t.label} is too thin to resolve: its thinnest {kind}{what} is {thinnest:.4g} "
+            f"m, less than two lattice spacings (2 dx = {2 * dx:.4g} m)"
+        )
 
 
 def _read_body(data: Any, index: int, domain: Domain, source: str) -> Body:
     t = _Table(data, "bodies", source, label=f"[[bodies]] #{index}", known=_KEYS["bodies"])
     shape, sizes, points, points_file = _read_shape(t, distributions=False)
-    half_axes = _half_axes(shape, {k: v.p1 for k, v in sizes.items()}) if shape != "points" \
+    half_axes = (
+        _half_axes(shape, {k: v.p1 for k, v in sizes.items()})
+        if shape != "points"
         else tuple(sizes[k].p1 for k in "abc")
+    )
     center = t.vector("center", _what("bodies", "center"))
     orientation = _read_orientation(t)
     density = t.real("density", _what("bodies", "density"), required=False)
-    velocity = t.vector("velocity", _what("bodies", "velocity"),
-                        required=False, default=(0.0, 0.0, 0.0))
+    velocity = t.vector(
+        "velocity", _what("bodies", "velocity"), required=False, default=(0.0, 0.0, 0.0)
+    )
     t.finish()
     _check_thickness(t, shape, min(half_axes), domain.spacing)
-    return Body(index=index, shape=shape, half_axes=half_axes, center=center,
-                orientation=orientation, density=density, points=points,
-                points_file=points_file, velocity=velocity)
+    return Body(
+        index=index,
+        shape=shape,
+        half_axes=half_axes,
+        center=center,
+        orientation=orientation,
+        density=density,
+        points=points,
+        points_file=points_file,
+        velocity=velocity,
+    )
 
 
 def _read_populations(entries: Any, domain: Domain, source: str) -> tuple[Population, ...]:
     if isinstance(entries, dict) or not isinstance(entries, list):
-        raise SceneError(f"{source}: random_bodies must be an array of tables: write "
-                         "[[random_bodies]]")
+        raise SceneError(
+            f"{source}: random_bodies must be an array of tables: write [[random_bodies]]"
+        )
     return tuple(_read_population(e, k + 1, domain, source) for k, e in enumerate(entries))
 
 
 def _read_population(data: Any, index: int, domain: Domain, source: str) -> Population:
-    t = _Table(data, "random_bodies", source, label=f"[[random_bodies]] #{index}",
-               known=_KEYS["random_bodies"])
+    t = _Table(
+        data,
+        "random_bodies",
+        source,
+        label=f"[[random_bodies]] #{index}",
+        known=_KEYS["random_bodies"],
+    )
     shape, sizes, points, points_file = _read_shape(t, distributions=True)
     if t.has("count") == t.has("volume_fraction"):
         t.fail(f"{t.label} give either count or volume_fraction")
     count = fraction = None
     if t.has("count"):
-        count = t.integer("count", _what("random_bodies", "count"), minimum=1,
-                          reason="at least one body",
-                          maximum=MAX_COUNT, maximum_reason="random placement is quadratic in "
-                          "the number of bodies")
+        count = t.integer(
+            "count",
+            _what("random_bodies", "count"),
+            minimum=1,
+            reason="at least one body",
+            maximum=MAX_COUNT,
+            maximum_reason="random placement is quadratic in the number of bodies",
+        )
     else:
         fraction = t.real("volume_fraction", _what("random_bodies", "volume_fraction"))
         if fraction >= 0.5:
-            t._bad("volume_fraction", fraction, "must be below 0.5 (random placement of "
-                   "separated bodies cannot reach denser packings)")
+            t._bad(
+                "volume_fraction",
+                fraction,
+                "must be below 0.5 (random placement of "
+                "separated bodies cannot reach denser packings)",
+            )
     orientation = None
     value = t._get("orientation", False, _what("random_bodies", "orientation"))
     if value not in (None, "random", "fixed"):
@@ -831,14 +1101,22 @@ def _read_population(data: Any, index: int, domain: Domain, source: str) -> Popu
         t.used.update({"theta", "phi", "quaternion"})
         for key in ("theta", "phi", "quaternion"):
             if key in t.data:
-                t.fail(f"{t.label} {key} needs orientation = \"fixed\"")
+                t.fail(f'{t.label} {key} needs orientation = "fixed"')
     density = t.real("density", _what("bodies", "density"), required=False)
     t.finish()
     smallest = min(spec.smallest for spec in sizes.values())
     _check_thickness(t, shape, smallest, domain.spacing, " (smallest drawn)")
-    return Population(index=index, shape=shape, sizes=sizes, count=count,
-                      volume_fraction=fraction, orientation=orientation, density=density,
-                      points=points, points_file=points_file)
+    return Population(
+        index=index,
+        shape=shape,
+        sizes=sizes,
+        count=count,
+        volume_fraction=fraction,
+        orientation=orientation,
+        density=density,
+        points=points,
+        points_file=points_file,
+    )
 
 
 def _read_placement(t: _Table) -> Placement:
@@ -846,12 +1124,14 @@ def _read_placement(t: _Table) -> Placement:
     if value is not None and (isinstance(value, bool) or not isinstance(value, int) or value < 0):
         t._bad("seed", value, "must be a whole number >= 0")
     attempts = t._get("max_attempts", False, _what("placement", "max_attempts"))
-    if attempts is not None and (isinstance(attempts, bool) or not isinstance(attempts, int)
-                                 or not 1 <= attempts <= MAX_ATTEMPTS):
+    if attempts is not None and (
+        isinstance(attempts, bool)
+        or not isinstance(attempts, int)
+        or not 1 <= attempts <= MAX_ATTEMPTS
+    ):
         t._bad("max_attempts", attempts, f"must be a whole number from 1 to {MAX_ATTEMPTS}")
     t.finish()
     return Placement(seed=value or 0, max_attempts=attempts or Placement.max_attempts)
-
 
 
 def _read_points(t: _Table, name: str):
@@ -892,13 +1172,21 @@ def _read_points_npy(t: _Table, name: str, path: Path):
 
     array = np.load(path, mmap_mode="r", allow_pickle=False)
     if array.dtype.kind not in "iuf":
-        t._bad("file", name, f"points file holds values of type {array.dtype}, not numbers: "
-               "a .npy array of floats (or integers), shape (n, 3)")
+        t._bad(
+            "file",
+            name,
+            f"points file holds values of type {array.dtype}, not numbers: "
+            "a .npy array of floats (or integers), shape (n, 3)",
+        )
     if array.ndim != 2 or array.shape[1] != 3:
         t._bad("file", name, f"points file must hold rows of x, y, z; got shape {array.shape}")
     if array.shape[0] > MAX_POINTS:
-        t._bad("file", name, f"points file holds {array.shape[0]} points, more than "
-               f"{MAX_POINTS} (each is a particle)")
+        t._bad(
+            "file",
+            name,
+            f"points file holds {array.shape[0]} points, more than "
+            f"{MAX_POINTS} (each is a particle)",
+        )
     return np.array(array, dtype=float)
 
 
@@ -924,15 +1212,25 @@ def _read_points_text(t: _Table, name: str, path: Path):
                     first = False
                     continue
                 bad = next(x for x in fields if not _is_number(x))
-                t._bad("file", name, f"points file cannot be read: line {number}: "
-                       f"{_shown(bad)} is not a number")
+                t._bad(
+                    "file",
+                    name,
+                    f"points file cannot be read: line {number}: {_shown(bad)} is not a number",
+                )
             first = False
             if len(row) != 3:
-                t._bad("file", name, f"points file must hold rows of x, y, z; line {number} "
-                       f"holds {len(row)} value(s)")
+                t._bad(
+                    "file",
+                    name,
+                    f"points file must hold rows of x, y, z; line {number} "
+                    f"holds {len(row)} value(s)",
+                )
             if len(values) >= 3 * MAX_POINTS:
-                t._bad("file", name, f"points file holds more than {MAX_POINTS} points (each "
-                       "is a particle)")
+                t._bad(
+                    "file",
+                    name,
+                    f"points file holds more than {MAX_POINTS} points (each is a particle)",
+                )
             values.extend(row)
     return np.frombuffer(values, dtype=float).reshape(-1, 3)
 
@@ -951,9 +1249,14 @@ def _read_orientation(t: _Table) -> Quaternion:
         t.fail(f"{t.label} give either theta/phi or a quaternion, not both")
     if t.has("quaternion"):
         value = t._get("quaternion", True, _what("bodies", "quaternion"))
-        if (not isinstance(value, list) or len(value) != 4 or any(
+        if (
+            not isinstance(value, list)
+            or len(value) != 4
+            or any(
                 isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x)
-                for x in value)):
+                for x in value
+            )
+        ):
             t._bad("quaternion", value, "must be a list of four finite numbers [w, x, y, z]")
         norm = math.hypot(*value)  # no overflow for large components
         if norm < 1e-12:
@@ -963,10 +1266,17 @@ def _read_orientation(t: _Table) -> Quaternion:
     if not has_angles:
         t.used.update({"theta", "phi"})
         return (1.0, 0.0, 0.0, 0.0)
-    theta = t.real("theta", _what("bodies", "theta"), required=False,
-                   positive=False, default=0.0, bounded=False)
-    phi = t.real("phi", _what("bodies", "phi"), required=False,
-                 positive=False, default=0.0, bounded=False)
+    theta = t.real(
+        "theta",
+        _what("bodies", "theta"),
+        required=False,
+        positive=False,
+        default=0.0,
+        bounded=False,
+    )
+    phi = t.real(
+        "phi", _what("bodies", "phi"), required=False, positive=False, default=0.0, bounded=False
+    )
     return quaternion_from_angles(theta, phi)
 
 
@@ -977,11 +1287,16 @@ def quaternion_from_angles(theta: float, phi: float) -> Quaternion:
     = 0); R_x(theta) tilts the a-axis from e_y towards e_z, R_y(phi) turns it about e_y from
     e_z towards e_x. The a-axis ends along (sin theta sin phi, cos theta, sin theta cos phi).
     """
+
     def mul(p, q):
         w1, x1, y1, z1 = p
         w2, x2, y2, z2 = q
-        return (w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
-                w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2)
+        return (
+            w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+            w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+        )
 
     b0 = (0.5, 0.5, 0.5, 0.5)  # rotation by 120 degrees about (1,1,1): x->y, y->z, z->x
     rx = (math.cos(theta / 2), math.sin(theta / 2), 0.0, 0.0)

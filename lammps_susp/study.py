@@ -30,10 +30,25 @@ from .plan import prepare
 from .runner import run
 from .scene import Scene, load_scene, scene_from_dict
 
-COLUMNS = ["resolution", "box_scale", "lx", "ly", "height", "n_particles", "n_body_particles",
-           "dt", "n_steps", "wall_time_s", "period_measured", "period_analytic",
-           "period_rel_error", "n_half_periods", "mean_rate_ratio", "strain_coefficient",
-           "profile_max_error"]
+COLUMNS = [
+    "resolution",
+    "box_scale",
+    "lx",
+    "ly",
+    "height",
+    "n_particles",
+    "n_body_particles",
+    "dt",
+    "n_steps",
+    "wall_time_s",
+    "period_measured",
+    "period_analytic",
+    "period_rel_error",
+    "n_half_periods",
+    "mean_rate_ratio",
+    "strain_coefficient",
+    "profile_max_error",
+]
 #: exponent p of the box-size extrapolation e(s) = e_inf + C s^-p: a force-free body's
 #: disturbance flow (a stresslet) decays as r^-2 and its velocity gradient as r^-3, so the
 #: walls' and the periodic images' effect on the body's rotation as (a/H)^3 and (a/L)^3,
@@ -58,8 +73,10 @@ def at_box_scale(scene: Scene, scale: float) -> Scene:
     lammps-susp derives for the scene itself (they would grow with the wall speed), and the
     viscosity is kept (not re-derived from a Reynolds number)."""
     if scene.populations:
-        raise SuspError(f"{scene.source}: a box-size study needs bodies placed by their "
-                        "centres, not random ones ([[random_bodies]])")
+        raise SuspError(
+            f"{scene.source}: a box-size study needs bodies placed by their "
+            "centres, not random ones ([[random_bodies]])"
+        )
     if not scale > 0.0:
         raise SuspError(f"box scale {scale!r}: must be positive")
     numerics = prepare(scene).numerics
@@ -77,8 +94,11 @@ def at_box_scale(scene: Scene, scale: float) -> Scene:
     data["domain"].update(lx=new[0], ly=new[1], height=new[2], resolution=round(new[2] / dx))
     fluid = data["fluid"]
     fluid.pop("reynolds", None)
-    fluid.update(viscosity=scene.fluid.viscosity, sound_speed=numerics.sound_speed,
-                 background_pressure=numerics.background_pressure)
+    fluid.update(
+        viscosity=scene.fluid.viscosity,
+        sound_speed=numerics.sound_speed,
+        background_pressure=numerics.background_pressure,
+    )
     ratio = new[2] / old[2]
     walls = data.get("walls", {})
     if "speed" in walls:
@@ -108,24 +128,39 @@ def measure(out: Path) -> dict:
     """The errors of one run against its exact solution."""
     s = analysis.summary(out)
     box = s.get("box")
-    row = {"resolution": round(s["height"] / s["spacing"]), "box_scale": None,
-           "lx": box[0][1] - box[0][0] if box else None,
-           "ly": box[1][1] - box[1][0] if box else None, "height": s["height"],
-           "n_particles": s["n_particles"]["total"],
-           "n_body_particles": (sum(b.get("n_particles", 0) for b in s.get("bodies", []))
-                                or None),
-           "dt": s["dt"], "n_steps": s["n_steps"], "wall_time_s": s["wall_time_s"],
-           "period_measured": None, "period_analytic": None, "period_rel_error": None,
-           "n_half_periods": None, "mean_rate_ratio": None, "strain_coefficient": None,
-           "profile_max_error": None}
+    row = {
+        "resolution": round(s["height"] / s["spacing"]),
+        "box_scale": None,
+        "lx": box[0][1] - box[0][0] if box else None,
+        "ly": box[1][1] - box[1][0] if box else None,
+        "height": s["height"],
+        "n_particles": s["n_particles"]["total"],
+        "n_body_particles": (sum(b.get("n_particles", 0) for b in s.get("bodies", [])) or None),
+        "dt": s["dt"],
+        "n_steps": s["n_steps"],
+        "wall_time_s": s["wall_time_s"],
+        "period_measured": None,
+        "period_analytic": None,
+        "period_rel_error": None,
+        "n_half_periods": None,
+        "mean_rate_ratio": None,
+        "strain_coefficient": None,
+        "profile_max_error": None,
+    }
     body = _spheroid_in_shear(s)
     if body is not None:
         j = analysis.jeffery(out, body)
-        row.update(period_measured=j["period_measured"], period_analytic=j["period_analytic"],
-                   period_rel_error=j["period_rel_error"], n_half_periods=j["n_half_periods"])
+        row.update(
+            period_measured=j["period_measured"],
+            period_analytic=j["period_analytic"],
+            period_rel_error=j["period_rel_error"],
+            n_half_periods=j["n_half_periods"],
+        )
         if j["rate_fit"]:
-            row.update(mean_rate_ratio=j["rate_fit"]["mean_rate_ratio"],
-                       strain_coefficient=j["rate_fit"]["strain_coefficient"])
+            row.update(
+                mean_rate_ratio=j["rate_fit"]["mean_rate_ratio"],
+                strain_coefficient=j["rate_fit"]["strain_coefficient"],
+            )
     elif not s.get("bodies"):
         df = analysis.profile_vs_theory(out)
         df = df[df.time > 0]
@@ -167,14 +202,27 @@ def extrapolate_to_unbounded(scales, errors, exponent: float = BOX_EXPONENT) -> 
         variance = residual @ residual / (len(s) - 2)
         cov = variance * np.linalg.inv(design.T @ design)
         standard_error = float(math.sqrt(cov[0, 0]))
-    return {"model": f"e(s) = e_inf + C s^-{exponent:g}", "error_unbounded": float(e_inf),
-            "coefficient": float(slope), "standard_error": standard_error,
-            "with_exponent_2": float(fit(2.0)[0][0]), "points": len(s)}
+    return {
+        "model": f"e(s) = e_inf + C s^-{exponent:g}",
+        "error_unbounded": float(e_inf),
+        "coefficient": float(slope),
+        "standard_error": standard_error,
+        "with_exponent_2": float(fit(2.0)[0][0]),
+        "points": len(s),
+    }
 
 
-def study(scene: Scene | str | Path, resolutions: list[int] | None, out: str | Path, *,
-          box_scales: list[float] | None = None, np_per_case: int = 1, parallel: int = 1,
-          overwrite: bool = False, progress: bool = True) -> dict:
+def study(
+    scene: Scene | str | Path,
+    resolutions: list[int] | None,
+    out: str | Path,
+    *,
+    box_scales: list[float] | None = None,
+    np_per_case: int = 1,
+    parallel: int = 1,
+    overwrite: bool = False,
+    progress: bool = True,
+) -> dict:
     """Run ``scene`` at each resolution into ``out/res_R``, or, with ``box_scales``, at each
     box scale (:func:`at_box_scale`, at the one resolution given or the scene's own) into
     ``out/box_S``; returns study.json's content."""
@@ -203,11 +251,15 @@ def study(scene: Scene | str | Path, resolutions: list[int] | None, out: str | P
 
     def one(k: int) -> None:
         if progress:
-            print(f"study: case {k + 1}/{len(cases)}, {labels[k]}", file=sys.stderr,
-                  flush=True)
+            print(f"study: case {k + 1}/{len(cases)}, {labels[k]}", file=sys.stderr, flush=True)
         if parallel > 1:  # side by side: each case in its own process
-            _run_in_subprocess(scene, resolution_of[k], folders[k], np_per_case,
-                               box_scales[k] if box_scales else None)
+            _run_in_subprocess(
+                scene,
+                resolution_of[k],
+                folders[k],
+                np_per_case,
+                box_scales[k] if box_scales else None,
+            )
         else:
             run(cases[k], folders[k], np=np_per_case, progress=progress)
 
@@ -228,8 +280,13 @@ def study(scene: Scene | str | Path, resolutions: list[int] | None, out: str | P
         writer.writeheader()
         for row in rows:
             writer.writerow({k: ("" if row[k] is None else row[k]) for k in COLUMNS})
-    result = {"scene": scene.name, "error": key, "axis": "box" if box_scales else "resolution",
-              "convergence_order": None, "cases": rows}
+    result = {
+        "scene": scene.name,
+        "error": key,
+        "axis": "box" if box_scales else "resolution",
+        "convergence_order": None,
+        "cases": rows,
+    }
     if box_scales:
         # s: the channel height over the base scene's (the lengths are rounded to lattice
         # spacings, so the actual ratio, not the nominal scale)
@@ -244,19 +301,32 @@ def study(scene: Scene | str | Path, resolutions: list[int] | None, out: str | P
     return result
 
 
-def _run_in_subprocess(scene: Scene, resolution: int, folder: Path, np_per_case: int,
-                       box_scale: float | None = None) -> None:
+def _run_in_subprocess(
+    scene: Scene, resolution: int, folder: Path, np_per_case: int, box_scale: float | None = None
+) -> None:
     source = Path(scene.source)
     if not source.is_file():
         raise SuspError("running cases side by side needs the scene as a file")
-    cmd = [*_env.python_module_command("lammps_susp.cli"), "run", str(source), "-o", str(folder),
-           "--np", str(np_per_case), "--no-progress", "--resolution", str(resolution)]
+    cmd = [
+        *_env.python_module_command("lammps_susp.cli"),
+        "run",
+        str(source),
+        "-o",
+        str(folder),
+        "--np",
+        str(np_per_case),
+        "--no-progress",
+        "--resolution",
+        str(resolution),
+    ]
     if box_scale is not None:
         cmd += ["--box-scale", repr(box_scale)]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     if proc.returncode != 0:
-        raise LammpsRunError(f"case at resolution {resolution} failed: "
-                             f"{proc.stderr.strip().splitlines()[-1] if proc.stderr else ''}")
+        raise LammpsRunError(
+            f"case at resolution {resolution} failed: "
+            f"{proc.stderr.strip().splitlines()[-1] if proc.stderr else ''}"
+        )
 
 
 def _plot(out: Path, rows: list[dict], key: str, order: float | None) -> None:
@@ -266,17 +336,23 @@ def _plot(out: Path, rows: list[dict], key: str, order: float | None) -> None:
     if not good:
         return
     label = "|period error| [-]" if key == "period_rel_error" else "max $|v_x$ error$|/U$ [-]"
-    for x_key, name, xlabel in (("wall_time_s", "study_error_vs_time", "wall time [s]"),
-                                ("resolution", "study_error_vs_resolution",
-                                 "particles across H [-]")):
+    for x_key, name, xlabel in (
+        ("wall_time_s", "study_error_vs_time", "wall time [s]"),
+        ("resolution", "study_error_vs_resolution", "particles across H [-]"),
+    ):
         with style.applied():
             fig, ax = style.figure()
             x = [r[x_key] for r in good]
             y = [abs(r[key]) for r in good]
             ax.loglog(x, y, "o-")
             for r, xi, yi in zip(good, x, y):
-                ax.annotate(str(r["resolution"]), (xi, yi), textcoords="offset points",
-                            xytext=(4, 4), fontsize=7)
+                ax.annotate(
+                    str(r["resolution"]),
+                    (xi, yi),
+                    textcoords="offset points",
+                    xytext=(4, 4),
+                    fontsize=7,
+                )
             ax.set_xlabel(xlabel)
             ax.set_ylabel(label)
             if order is not None:
@@ -284,8 +360,7 @@ def _plot(out: Path, rows: list[dict], key: str, order: float | None) -> None:
             style.save(fig, out, name, ("png",))
 
 
-def _plot_box(out: Path, rows: list[dict], scales: list[float], key: str,
-              fit: dict | None) -> None:
+def _plot_box(out: Path, rows: list[dict], scales: list[float], key: str, fit: dict | None) -> None:
     from . import style
 
     good = [(s, r) for s, r in zip(scales, rows) if r[key] is not None]
@@ -298,8 +373,12 @@ def _plot_box(out: Path, rows: list[dict], scales: list[float], key: str,
         ax.plot(x, y, "o", label="runs")
         if fit is not None:
             grid = np.linspace(0.0, max(x), 50)
-            ax.plot(grid, 100.0 * (fit["error_unbounded"] + fit["coefficient"] * grid), "k--",
-                    label=f"fit, unbounded {100.0 * fit['error_unbounded']:+.2f} %")
+            ax.plot(
+                grid,
+                100.0 * (fit["error_unbounded"] + fit["coefficient"] * grid),
+                "k--",
+                label=f"fit, unbounded {100.0 * fit['error_unbounded']:+.2f} %",
+            )
         ax.set_xlabel(f"(H/H$_0$)$^{{-{BOX_EXPONENT:g}}}$ [-]")
         ax.set_ylabel("period error [%]" if key == "period_rel_error" else "error [%]")
         ax.legend()
@@ -313,19 +392,22 @@ def format_result(result: dict) -> str:
     for r in result["cases"]:
         e = r[result["error"]]
         label = box_scale_label(r["box_scale"]) if box else r["resolution"]
-        lines.append(f"{label:>5} {r['n_particles']:>10} {r['n_steps']:>7} "
-                     f"{r['wall_time_s']:>8.1f} {'' if e is None else f'{e:.4g}':>18}")
+        lines.append(
+            f"{label:>5} {r['n_particles']:>10} {r['n_steps']:>7} "
+            f"{r['wall_time_s']:>8.1f} {'' if e is None else f'{e:.4g}':>18}"
+        )
     if box:
         fit = result.get("box_extrapolation")
         if fit is None:
             lines.append("unbounded box: - (fewer than two measured periods)")
         else:
             se = fit["standard_error"]
-            lines.append(f"unbounded box ({fit['model']}): {fit['error_unbounded']:.4g}"
-                         + ("" if se is None else f" +- {se:.2g}")
-                         + f" (with s^-2: {fit['with_exponent_2']:.4g})")
+            lines.append(
+                f"unbounded box ({fit['model']}): {fit['error_unbounded']:.4g}"
+                + ("" if se is None else f" +- {se:.2g}")
+                + f" (with s^-2: {fit['with_exponent_2']:.4g})"
+            )
         return "\n".join(lines)
     order = result["convergence_order"]
     lines.append("observed order of convergence: " + ("-" if order is None else f"{order:.2f}"))
     return "\n".join(lines)
-

@@ -25,18 +25,29 @@ DPI = 300  #: of PNG files: print resolution
 FORMATS = ("png", "pdf", "svg")
 #: Okabe & Ito (2008): blue, vermillion, bluish green, reddish purple, orange, sky blue,
 #: yellow, black
-PALETTE = ["#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#F0E442",
-           "#000000"]
+PALETTE = ["#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#F0E442", "#000000"]
 SEQUENTIAL = "viridis"  #: magnitudes (speed); also the colours of successive times
 DIVERGING = "RdBu_r"  #: signed values (v_x): blue negative, red positive, white zero
 
 RC = {
-    "font.size": 8, "axes.labelsize": 8, "axes.titlesize": 8, "legend.fontsize": 7,
-    "xtick.labelsize": 7, "ytick.labelsize": 7, "lines.linewidth": 1.0,
-    "lines.markersize": 3.0, "axes.linewidth": 0.6, "xtick.major.width": 0.6,
-    "ytick.major.width": 0.6, "legend.frameon": False, "savefig.dpi": DPI,
-    "pdf.fonttype": 42, "ps.fonttype": 42, "svg.fonttype": "none",
-    "mathtext.default": "regular", "image.cmap": SEQUENTIAL,
+    "font.size": 8,
+    "axes.labelsize": 8,
+    "axes.titlesize": 8,
+    "legend.fontsize": 7,
+    "xtick.labelsize": 7,
+    "ytick.labelsize": 7,
+    "lines.linewidth": 1.0,
+    "lines.markersize": 3.0,
+    "axes.linewidth": 0.6,
+    "xtick.major.width": 0.6,
+    "ytick.major.width": 0.6,
+    "legend.frameon": False,
+    "savefig.dpi": DPI,
+    "pdf.fonttype": 42,
+    "ps.fonttype": 42,
+    "svg.fonttype": "none",
+    "mathtext.default": "regular",
+    "image.cmap": SEQUENTIAL,
     "figure.constrained_layout.use": True,
 }
 
@@ -73,12 +84,16 @@ def figure(width: str = "column", aspect: float = 0.72, **subplots):
 
 def parse_formats(text: str | list | tuple) -> tuple[str, ...]:
     """'png,pdf' -> ('png', 'pdf'); SuspError for a format not in FORMATS."""
-    items = [f.strip().lower().lstrip(".") for f in
-             (text.split(",") if isinstance(text, str) else text) if f.strip()]
+    items = [
+        f.strip().lower().lstrip(".")
+        for f in (text.split(",") if isinstance(text, str) else text)
+        if f.strip()
+    ]
     bad = [f for f in items if f not in FORMATS]
     if bad or not items:
-        raise SuspError(f"figure format {', '.join(bad) or repr(text)} is not one of "
-                        f"{', '.join(FORMATS)}")
+        raise SuspError(
+            f"figure format {', '.join(bad) or repr(text)} is not one of {', '.join(FORMATS)}"
+        )
     return tuple(dict.fromkeys(items))
 
 
@@ -92,8 +107,9 @@ def unitless_axes(fig) -> list[str]:
         if not ax.get_visible() or not ax.axison:
             continue
         for axis in (ax.xaxis, ax.yaxis):
-            shown = axis.get_visible() and any(t.get_visible() and t.get_text().strip()
-                                               for t in axis.get_ticklabels())
+            shown = axis.get_visible() and any(
+                t.get_visible() and t.get_text().strip() for t in axis.get_ticklabels()
+            )
             if shown and not _UNIT.search(axis.get_label_text()):
                 missing.append(axis.get_label_text() or "no label")
     return missing
@@ -106,8 +122,10 @@ def save(fig, folder: Path, name: str, formats=("png",)) -> list[Path]:
     missing = unitless_axes(fig)
     if missing:
         plt.close(fig)
-        raise SuspError(f"figure {name}: axis label(s) without a unit in brackets: "
-                        f"{', '.join(repr(m) for m in missing)}")
+        raise SuspError(
+            f"figure {name}: axis label(s) without a unit in brackets: "
+            f"{', '.join(repr(m) for m in missing)}"
+        )
     paths = []
     for fmt in formats:
         path = Path(folder) / f"{name}.{fmt}"

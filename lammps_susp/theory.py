@@ -48,9 +48,10 @@ def couette_startup(z, t, height: float, nu: float, u_bottom: float, u_top: floa
     u = u_bottom + (u_top - u_bottom) * zeta
     n = np.arange(1, _terms(t, nu, height) + 1)[:, None]
     coeff = 2.0 / (n * np.pi) * (u_top * (-1.0) ** n - u_bottom)
-    decay = np.exp(-(n * np.pi) ** 2 * nu * t / height**2)
-    return u + np.sum(coeff * np.sin(n * np.pi * zeta.ravel()[None, :]) * decay,
-                      axis=0).reshape(z.shape)
+    decay = np.exp(-((n * np.pi) ** 2) * nu * t / height**2)
+    return u + np.sum(coeff * np.sin(n * np.pi * zeta.ravel()[None, :]) * decay, axis=0).reshape(
+        z.shape
+    )
 
 
 def poiseuille_startup(z, t, height: float, nu: float, accel: float):
@@ -65,7 +66,7 @@ def poiseuille_startup(z, t, height: float, nu: float, accel: float):
     steady = accel * z * (height - z) / (2.0 * nu)
     k = (2 * np.arange(_terms(t, nu, height)) + 1)[:, None]
     coeff = 4.0 * accel * height**2 / (nu * np.pi**3 * k**3)
-    decay = np.exp(-(k * np.pi) ** 2 * nu * t / height**2)
+    decay = np.exp(-((k * np.pi) ** 2) * nu * t / height**2)
     series = np.sum(coeff * np.sin(k * np.pi * z.ravel()[None, :] / height) * decay, axis=0)
     return steady - series.reshape(z.shape)
 
@@ -115,8 +116,10 @@ def equivalent_aspect_ratio(period: float, shear_rate: float) -> float:
     """
     x = shear_rate * period / (2.0 * np.pi)
     if x < 2.0:
-        raise ValueError(f"a period of {period} s at shear rate {shear_rate} 1/s is shorter "
-                         "than a sphere's (4 pi/gamma_dot): no spheroid has it")
+        raise ValueError(
+            f"a period of {period} s at shear rate {shear_rate} 1/s is shorter "
+            "than a sphere's (4 pi/gamma_dot): no spheroid has it"
+        )
     return 0.5 * (x + np.sqrt(x * x - 4.0))
 
 

@@ -48,11 +48,21 @@ HEIGHT, A, B, LX, LY = 0.015, 2.25e-3, 1.5e-3, 0.012, 0.008
 SHEAR, NU, RHO = 2.0, 2.67e-5, 1000.0
 
 
-def spheroid_scene(resolution: int, box_scale: float, height_scale: float,
-                   p0_factor: float | None, end_time: float, *, lx_scale: float | None = None,
-                   ly_scale: float | None = None, viscosity_scale: float = 1.0,
-                   sound_speed_scale: float = 1.0, phi0: float = -0.4,
-                   dt: float | None = None, transport_factor: float = 0.0) -> dict:
+def spheroid_scene(
+    resolution: int,
+    box_scale: float,
+    height_scale: float,
+    p0_factor: float | None,
+    end_time: float,
+    *,
+    lx_scale: float | None = None,
+    ly_scale: float | None = None,
+    viscosity_scale: float = 1.0,
+    sound_speed_scale: float = 1.0,
+    phi0: float = -0.4,
+    dt: float | None = None,
+    transport_factor: float = 0.0,
+) -> dict:
     """The scene; p0 = p0_factor rho0 c^2 with c the sound speed lammps-susp derives for it
     (times sound_speed_scale), or lammps-susp's default p0 when p0_factor is None.
     lx_scale, ly_scale: the box along x (flow), y (vorticity) times this, instead of
@@ -65,8 +75,7 @@ def spheroid_scene(resolution: int, box_scale: float, height_scale: float,
     # whole lattice spacings across the box, the centre on a lattice-cell corner
     lx = 2 * round(LX * (lx_scale or box_scale) / dx / 2) * dx
     ly = 2 * round(LY * (ly_scale or box_scale) / dx / 2) * dx
-    fluid = {"density": RHO, "viscosity": RHO * NU * viscosity_scale,
-             "initial_velocity": "couette"}
+    fluid = {"density": RHO, "viscosity": RHO * NU * viscosity_scale, "initial_velocity": "couette"}
     data = {
         "scene": {"name": f"jeffery-accuracy-{resolution}"},
         "domain": {"lx": lx, "ly": ly, "height": h, "resolution": round(h / dx)},
@@ -74,8 +83,16 @@ def spheroid_scene(resolution: int, box_scale: float, height_scale: float,
         "walls": {"speed": SHEAR * h / 2},
         # bodies and profiles every 0.02 s; the particle dump (not read) at start and end
         "run": {"end_time": end_time, "output_interval": 0.02, "particles_interval": end_time},
-        "bodies": [{"shape": "spheroid", "a": A, "b": B, "center": [lx / 2, ly / 2, h / 2],
-                    "theta": math.pi / 2, "phi": phi0}],
+        "bodies": [
+            {
+                "shape": "spheroid",
+                "a": A,
+                "b": B,
+                "center": [lx / 2, ly / 2, h / 2],
+                "theta": math.pi / 2,
+                "phi": phi0,
+            }
+        ],
     }
     if dt is not None:
         data["run"]["dt"] = dt
@@ -124,35 +141,78 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--resolution", type=int, default=30, help="lattice spacings across H")
     parser.add_argument("--box-scale", type=float, default=1.0, help="box across x, y times this")
-    parser.add_argument("--lx-scale", type=float, default=None,
-                        help="box along x (flow) times this (default: --box-scale)")
-    parser.add_argument("--ly-scale", type=float, default=None,
-                        help="box along y (vorticity) times this (default: --box-scale)")
-    parser.add_argument("--viscosity-scale", type=float, default=1.0,
-                        help="viscosity times this (Re_p = 0.38 divided by it)")
-    parser.add_argument("--sound-speed-scale", type=float, default=1.0,
-                        help="sound speed times the one lammps-susp derives (p0 follows c)")
-    parser.add_argument("--height-scale", type=float, default=1.0,
-                        help="channel height times this (same shear rate)")
-    parser.add_argument("--p0-factor", type=float, default=0.01,
-                        help="p0 = factor rho0 c^2 (default 0.01, as in the test; "
-                             "lammps-susp's own default is 0.05)")
-    parser.add_argument("--transport-factor", type=float, default=0.0,
-                        help="the transport velocity's p_b = factor rho0 c^2 (default 0: off)")
-    parser.add_argument("--phi0", type=float, default=-0.4,
-                        help="start angle of the axis, rad (default -0.4, as in the test)")
-    parser.add_argument("--dt", type=float, default=None, help="time step, s (default: lammps-susp's)")
+    parser.add_argument(
+        "--lx-scale",
+        type=float,
+        default=None,
+        help="box along x (flow) times this (default: --box-scale)",
+    )
+    parser.add_argument(
+        "--ly-scale",
+        type=float,
+        default=None,
+        help="box along y (vorticity) times this (default: --box-scale)",
+    )
+    parser.add_argument(
+        "--viscosity-scale",
+        type=float,
+        default=1.0,
+        help="viscosity times this (Re_p = 0.38 divided by it)",
+    )
+    parser.add_argument(
+        "--sound-speed-scale",
+        type=float,
+        default=1.0,
+        help="sound speed times the one lammps-susp derives (p0 follows c)",
+    )
+    parser.add_argument(
+        "--height-scale",
+        type=float,
+        default=1.0,
+        help="channel height times this (same shear rate)",
+    )
+    parser.add_argument(
+        "--p0-factor",
+        type=float,
+        default=0.01,
+        help="p0 = factor rho0 c^2 (default 0.01, as in the test; "
+        "lammps-susp's own default is 0.05)",
+    )
+    parser.add_argument(
+        "--transport-factor",
+        type=float,
+        default=0.0,
+        help="the transport velocity's p_b = factor rho0 c^2 (default 0: off)",
+    )
+    parser.add_argument(
+        "--phi0",
+        type=float,
+        default=-0.4,
+        help="start angle of the axis, rad (default -0.4, as in the test)",
+    )
+    parser.add_argument(
+        "--dt", type=float, default=None, help="time step, s (default: lammps-susp's)"
+    )
     parser.add_argument("--end-time", type=float, default=4.4, help="s (4.4: one half period)")
     parser.add_argument("--np", type=int, default=2, help="MPI ranks")
     parser.add_argument("--out", type=Path, default=None, help="keep the run in this folder")
     args = parser.parse_args(argv)
 
     print(f"machine: {cs.machine()}")
-    data = spheroid_scene(args.resolution, args.box_scale, args.height_scale,
-                          args.p0_factor, args.end_time, lx_scale=args.lx_scale,
-                          ly_scale=args.ly_scale, viscosity_scale=args.viscosity_scale,
-                          sound_speed_scale=args.sound_speed_scale, phi0=args.phi0,
-                          dt=args.dt, transport_factor=args.transport_factor)
+    data = spheroid_scene(
+        args.resolution,
+        args.box_scale,
+        args.height_scale,
+        args.p0_factor,
+        args.end_time,
+        lx_scale=args.lx_scale,
+        ly_scale=args.ly_scale,
+        viscosity_scale=args.viscosity_scale,
+        sound_speed_scale=args.sound_speed_scale,
+        phi0=args.phi0,
+        dt=args.dt,
+        transport_factor=args.transport_factor,
+    )
     in_plane, along_y = sampled_aspect_ratios(scene_from_dict(data), args.phi0)
     with tempfile.TemporaryDirectory() as tmp:
         out = args.out or Path(tmp) / "out"
@@ -164,26 +224,36 @@ def main(argv=None) -> int:
         layer, outer = plane_shear(out, data["domain"]["height"], SHEAR, start)
     s = result.summary
     half = theory.jeffery_period(A / B, SHEAR) / 2
-    print(f"resolution {args.resolution}: a = {A / s['spacing']:.2f} dx, b = {B / s['spacing']:.2f} dx, "
-          f"{s['bodies'][0]['n_particles']} body particles, {s['n_particles']['total']} in all, "
-          f"box {data['domain']['lx'] * 1e3:.2f} x {data['domain']['ly'] * 1e3:.2f} x "
-          f"{data['domain']['height'] * 1e3:.2f} mm, p0 = {s['background_pressure']:.4g} Pa, "
-          f"c = {s['sound_speed']:.4g} m/s, Re_p = {SHEAR * A * A / (NU * args.viscosity_scale):.3g}, "
-          f"{s['n_steps']} steps")
-    print(f"start angle {args.phi0:+.3f} rad: the lattice body's second moments give r_e = "
-          f"{in_plane:.3f} in the flow-gradient plane, {along_y:.3f} against y (spheroid: "
-          f"{A / B:.3f})")
+    print(
+        f"resolution {args.resolution}: a = {A / s['spacing']:.2f} dx, b = {B / s['spacing']:.2f} dx, "
+        f"{s['bodies'][0]['n_particles']} body particles, {s['n_particles']['total']} in all, "
+        f"box {data['domain']['lx'] * 1e3:.2f} x {data['domain']['ly'] * 1e3:.2f} x "
+        f"{data['domain']['height'] * 1e3:.2f} mm, p0 = {s['background_pressure']:.4g} Pa, "
+        f"c = {s['sound_speed']:.4g} m/s, Re_p = {SHEAR * A * A / (NU * args.viscosity_scale):.3g}, "
+        f"{s['n_steps']} steps"
+    )
+    print(
+        f"start angle {args.phi0:+.3f} rad: the lattice body's second moments give r_e = "
+        f"{in_plane:.3f} in the flow-gradient plane, {along_y:.3f} against y (spheroid: "
+        f"{A / B:.3f})"
+    )
     times = j["passage_times"]
     for k in range(len(times) - 1):
-        print(f"half period {k + 1}: {times[k + 1] - times[k]:.4f} s, eq. 28 {half:.4f} s, "
-              f"{100 * ((times[k + 1] - times[k]) / half - 1):+.2f} %")
+        print(
+            f"half period {k + 1}: {times[k + 1] - times[k]:.4f} s, eq. 28 {half:.4f} s, "
+            f"{100 * ((times[k + 1] - times[k]) / half - 1):+.2f} %"
+        )
     fit = j["rate_fit"]
     if fit:
-        print(f"rate fit: kappa {fit['mean_rate_ratio']:.4f} (Jeffery 1), lambda "
-              f"{fit['strain_coefficient']:.4f} (eq. 27: {theory.strain_coefficient(A / B):.4f}), "
-              f"r_e of that lambda {fit['rate_aspect_ratio']:.3f}")
-    print(f"shear rate of the mean flow over planes, over gamma_dot: {layer:.3f} in the layer "
-          f"of bodies, {outer:.3f} above and below it (from the first passage on)")
+        print(
+            f"rate fit: kappa {fit['mean_rate_ratio']:.4f} (Jeffery 1), lambda "
+            f"{fit['strain_coefficient']:.4f} (eq. 27: {theory.strain_coefficient(A / B):.4f}), "
+            f"r_e of that lambda {fit['rate_aspect_ratio']:.3f}"
+        )
+    print(
+        f"shear rate of the mean flow over planes, over gamma_dot: {layer:.3f} in the layer "
+        f"of bodies, {outer:.3f} above and below it (from the first passage on)"
+    )
     print(f"wall time {wall:.0f} s on {args.np} rank(s)")
     return 0
 

@@ -18,8 +18,11 @@ EXAMPLES = ROOT / "examples"
 
 
 def pytest_addoption(parser):
-    parser.addoption("--slow", action="store_true",
-                     help="also run the tests marked slow (minutes to an hour each, not in CI)")
+    parser.addoption(
+        "--slow",
+        action="store_true",
+        help="also run the tests marked slow (minutes to an hour each, not in CI)",
+    )
 
 
 def pytest_collection_modifyitems(config, items):
@@ -33,8 +36,10 @@ def pytest_collection_modifyitems(config, items):
 
 def pytest_configure(config):
     if not _env.plugin_available():
-        raise pytest.UsageError(f"lammps-susp plugin missing at {_env.PLUGIN_FILE}: install the "
-                                "package with 'pip install .' before running the tests")
+        raise pytest.UsageError(
+            f"lammps-susp plugin missing at {_env.PLUGIN_FILE}: install the "
+            "package with 'pip install .' before running the tests"
+        )
 
 
 @pytest.fixture
@@ -61,8 +66,13 @@ def cli_command() -> list[str]:
 
 
 def run_cli(*args, cwd=None, timeout=300) -> subprocess.CompletedProcess:
-    return subprocess.run(cli_command() + [str(a) for a in args], cwd=cwd, capture_output=True,
-                          text=True, timeout=timeout)
+    return subprocess.run(
+        cli_command() + [str(a) for a in args],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
 
 
 def mpirun_command(np: int) -> list[str]:

@@ -27,10 +27,11 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
-MODES = {"cpu": [], "kk1": ["-k", "on", "t", "1", "-sf", "kk", "-pk", "kokkos", "newton", "off",
-                            "neigh", "full"],
-         "kk2": ["-k", "on", "t", "2", "-sf", "kk", "-pk", "kokkos", "newton", "off", "neigh",
-                 "full"]}
+MODES = {
+    "cpu": [],
+    "kk1": ["-k", "on", "t", "1", "-sf", "kk", "-pk", "kokkos", "newton", "off", "neigh", "full"],
+    "kk2": ["-k", "on", "t", "2", "-sf", "kk", "-pk", "kokkos", "newton", "off", "neigh", "full"],
+}
 
 
 def _prepare(build: Path):
@@ -53,8 +54,9 @@ def _fields(lmp, with_totals: bool = False) -> dict:
     if with_totals:
         from lammps import LMP_STYLE_GLOBAL, LMP_TYPE_SCALAR, LMP_TYPE_VECTOR
 
-        out["virial"] = np.array(lmp.numpy.extract_compute("virial", LMP_STYLE_GLOBAL,
-                                                           LMP_TYPE_VECTOR))
+        out["virial"] = np.array(
+            lmp.numpy.extract_compute("virial", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR)
+        )
         out["pe"] = np.array([lmp.extract_compute("pe", LMP_STYLE_GLOBAL, LMP_TYPE_SCALAR)])
     return out
 
@@ -63,10 +65,12 @@ def forces(out: Path) -> None:
     import sph_cases
 
     arrays = {}
-    configs = {"channel": sph_cases.channel_config(),
-               "rigid": sph_cases.channel_config(body_radius=2.0, omega=(30.0, -20.0, 50.0)),
-               "two_bodies": sph_cases.two_body_config(),
-               "transport": sph_cases.channel_config()}
+    configs = {
+        "channel": sph_cases.channel_config(),
+        "rigid": sph_cases.channel_config(body_radius=2.0, omega=(30.0, -20.0, 50.0)),
+        "two_bodies": sph_cases.two_body_config(),
+        "transport": sph_cases.channel_config(),
+    }
     for name, config in configs.items():
         for mode in MODES:
             newton = "on" if mode == "cpu" else "off"
@@ -99,8 +103,7 @@ def runs(out: Path) -> None:
     from lammps_susp.plan import prepare
     from lammps_susp.render import render_input
 
-    scenes = {"couette": COUETTE, "sphere": SPHERE_IN_SHEAR,
-              "sphere-transport": SPHERE_TRANSPORT}
+    scenes = {"couette": COUETTE, "sphere": SPHERE_IN_SHEAR, "sphere-transport": SPHERE_TRANSPORT}
     arrays = {}
     for name, data in scenes.items():
         plan = prepare(scene_from_dict(data))
@@ -109,8 +112,10 @@ def runs(out: Path) -> None:
             folder.mkdir(parents=True)
             from lammps import lammps
 
-            lmp = lammps(cmdargs=["-nocite", "-log", "none", "-screen", "none", "-var", "out",
-                                  str(folder)] + MODES[mode])
+            lmp = lammps(
+                cmdargs=["-nocite", "-log", "none", "-screen", "none", "-var", "out", str(folder)]
+                + MODES[mode]
+            )
             lmp.commands_string(render_input(plan, kokkos=kokkos))
             nlocal = lmp.extract_global("nlocal")
             ids = lmp.numpy.extract_atom("id")[:nlocal]
@@ -125,8 +130,7 @@ def runs(out: Path) -> None:
 BASE_SCENE = {
     "scene": {"name": "kokkos-case"},
     "domain": {"lx": 0.004, "ly": 0.004, "height": 0.005, "resolution": 10},
-    "fluid": {"density": 1000.0, "viscosity": 0.1, "sound_speed": 0.1,
-              "background_pressure": 0.5},
+    "fluid": {"density": 1000.0, "viscosity": 0.1, "sound_speed": 0.1, "background_pressure": 0.5},
     "walls": {"speed": 0.01},
     "run": {"end_time": 0.02, "output_interval": 0.005},
 }

@@ -16,13 +16,27 @@ from lammps_susp.kernel import dw, w
 # types: 1 fluid, 2 solid (walls and an interior "body" cluster), 3 a second fluid
 FLUID, SOLID, FLUID2 = 1, 2, 3
 PARAMS = {
-    "rho0": 1000.0, "c": 0.1, "mu": 0.1, "mu2": 0.04, "p0": 0.5,
-    "gravity": (0.3, -0.1, -9.81), "dx": 1.0e-3,
+    "rho0": 1000.0,
+    "c": 0.1,
+    "mu": 0.1,
+    "mu2": 0.04,
+    "p0": 0.5,
+    "gravity": (0.3, -0.1, -9.81),
+    "dx": 1.0e-3,
 }
 
 
-def channel_config(nx=8, ny=8, fluid_layers=8, wall_layers=4, seed=7, jitter=0.12,
-                   body_radius=1.3, omega=None, mu2=PARAMS["mu2"]):
+def channel_config(
+    nx=8,
+    ny=8,
+    fluid_layers=8,
+    wall_layers=4,
+    seed=7,
+    jitter=0.12,
+    body_radius=1.3,
+    omega=None,
+    mu2=PARAMS["mu2"],
+):
     """A periodic channel (x, y) with walls in z, jittered positions, random velocities,
     a solid cluster inside the fluid and a layer of the second fluid type (viscosity mu2).
 
@@ -54,10 +68,19 @@ def channel_config(nx=8, ny=8, fluid_layers=8, wall_layers=4, seed=7, jitter=0.1
         mol[body] = 1
         arm = x[body] - x[body].mean(axis=0)
         v[body] += np.cross(np.asarray(omega), arm)
-    box = np.array([[0.0, nx * dx], [0.0, ny * dx],
-                    [-wall_layers * dx, (fluid_layers + wall_layers) * dx]])
-    return {"x": x, "v": v, "type": types, "box": box, "periodic": (True, True, False),
-            "mol": mol, "omega": omega, "mu2": mu2}
+    box = np.array(
+        [[0.0, nx * dx], [0.0, ny * dx], [-wall_layers * dx, (fluid_layers + wall_layers) * dx]]
+    )
+    return {
+        "x": x,
+        "v": v,
+        "type": types,
+        "box": box,
+        "periodic": (True, True, False),
+        "mol": mol,
+        "omega": omega,
+        "mu2": mu2,
+    }
 
 
 def mass():
@@ -68,16 +91,20 @@ def support():
     return 3.4 * PARAMS["dx"]
 
 
-def pair_style_command(rigid: bool = False, omp: bool = False, simd: bool = True,
-                       transport: float | None = None) -> str:
+def pair_style_command(
+    rigid: bool = False, omp: bool = False, simd: bool = True, transport: float | None = None
+) -> str:
     """``transport``: the transport velocity's background pressure p_b [Pa] (keyword
     transport), or none."""
     p = PARAMS
     g = " ".join(repr(x) for x in p["gravity"])
-    return (f"pair_style sph/adami{'/omp' if omp else ''} fluid {FLUID} {FLUID2} solid {SOLID} rho0 {p['rho0']} "
-            f"c {p['c']} mu {p['mu']} cutoff {support()!r} p0 {p['p0']} gravity {g}"
-            + (" rigid yes" if rigid else "") + ("" if simd else " simd no")
-            + (f" transport {transport!r}" if transport is not None else ""))
+    return (
+        f"pair_style sph/adami{'/omp' if omp else ''} fluid {FLUID} {FLUID2} solid {SOLID} rho0 {p['rho0']} "
+        f"c {p['c']} mu {p['mu']} cutoff {support()!r} p0 {p['p0']} gravity {g}"
+        + (" rigid yes" if rigid else "")
+        + ("" if simd else " simd no")
+        + (f" transport {transport!r}" if transport is not None else "")
+    )
 
 
 def load_atoms(lmp, config, atom_style: str, newton: str, threads: int, bodies=()):
@@ -99,16 +126,30 @@ region box block {xlo} {xhi} {ylo} {yhi} {zlo - 1e-3} {zhi + 1e-3} units box
 create_box 3 box
 mass * {mass()!r}
 """)
-    lmp.create_atoms(n, list(range(1, n + 1)), [int(t) for t in config["type"]],
-                     config["x"].ravel().tolist(), config["v"].ravel().tolist())
+    lmp.create_atoms(
+        n,
+        list(range(1, n + 1)),
+        [int(t) for t in config["type"]],
+        config["x"].ravel().tolist(),
+        config["v"].ravel().tolist(),
+    )
     for body in bodies:
         ids = np.flatnonzero(config["mol"] == body) + 1
         lmp.command(f"group body{body} id " + " ".join(map(str, ids)))
         lmp.command(f"set group body{body} mol {body}")
 
 
-def setup_lammps(lmp, config, newton="on", threads=0, simd=True, fraction_trigger=0,
-                 fields_every=1, transport=None, run=True):
+def setup_lammps(
+    lmp,
+    config,
+    newton="on",
+    threads=0,
+    simd=True,
+    fraction_trigger=0,
+    fields_every=1,
+    transport=None,
+    run=True,
+):
     """Load a configuration into a LAMMPS instance and compute forces (run 0); with
     ``threads``, by sph/adami/omp on that many OpenMP threads; with ``simd=False``, on the
     scalar loops only. ``fix fields`` (fix pair) copies the fields every ``fields_every``
@@ -116,16 +157,17 @@ def setup_lammps(lmp, config, newton="on", threads=0, simd=True, fraction_trigge
     only. ``transport``: p_b of the keyword transport; fix fields then also holds the
     transport force (columns 4-6). ``run=False``: no run 0."""
     rigid = config.get("omega") is not None
-    load_atoms(lmp, config, "bond" if rigid else "atomic", newton, threads,
-               bodies=(1,) if rigid else ())
+    load_atoms(
+        lmp, config, "bond" if rigid else "atomic", newton, threads, bodies=(1,) if rigid else ()
+    )
     extra = " transport_force 0" if transport is not None else ""
     lmp.commands_string(f"""
 {pair_style_command(rigid, omp=bool(threads), simd=simd, transport=transport)}
 pair_coeff * *
-pair_coeff {FLUID2} {FLUID2} viscosity {config.get('mu2', PARAMS['mu2'])!r}
+pair_coeff {FLUID2} {FLUID2} viscosity {config.get("mu2", PARAMS["mu2"])!r}
 comm_modify vel yes
-neighbor {0.3 * PARAMS['dx']} bin
-fix fields all pair {fields_every} sph/adami{'/omp' if threads else ''} number_density 0 pressure 0 solid_fraction {fraction_trigger}{extra}
+neighbor {0.3 * PARAMS["dx"]} bin
+fix fields all pair {fields_every} sph/adami{"/omp" if threads else ""} number_density 0 pressure 0 solid_fraction {fraction_trigger}{extra}
 """)
     if run:
         lmp.command("run 0 post no")
@@ -157,7 +199,8 @@ def setup_two_bodies(lmp, config, newton: str = "on", threads: int = 0):
     load_atoms(lmp, config, "bond", newton, threads, bodies=(1, 2))
     omp = "/omp" if threads else ""
     style = pair_style_command(rigid=True, omp=bool(threads)).replace(
-        f"pair_style sph/adami{omp}", f"pair_style hybrid/overlay sph/adami{omp}")
+        f"pair_style sph/adami{omp}", f"pair_style hybrid/overlay sph/adami{omp}"
+    )
     dx = PARAMS["dx"]
     lmp.commands_string(f"""
 {style} repulsion/exp{omp}
@@ -182,8 +225,13 @@ def lammps_fields(lmp):
     order = np.argsort(ids)
     f = lmp.numpy.extract_atom("f")[:nlocal][order]
     fields = lmp.numpy.extract_fix("fields", LMP_STYLE_ATOM, LMP_TYPE_ARRAY)[:nlocal][order]
-    out = {"id": ids[order], "f": np.array(f), "n": np.array(fields[:, 0]),
-           "p": np.array(fields[:, 1]), "solid_fraction": np.array(fields[:, 2])}
+    out = {
+        "id": ids[order],
+        "f": np.array(f),
+        "n": np.array(fields[:, 0]),
+        "p": np.array(fields[:, 1]),
+        "solid_fraction": np.array(fields[:, 2]),
+    }
     if fields.shape[1] >= 6:
         out["transport"] = np.array(fields[:, 3:6])
     return out
@@ -233,9 +281,11 @@ def reference_fields(config, transport: float | None = None):
     mu_type = {FLUID: p["mu"], FLUID2: config.get("mu2", p["mu2"]), SOLID: 0.0}
     mu = np.array([mu_type[t] for t in types])
     both_fluid = ~solid[:, None] & ~solid[None, :]
-    mu_ij = np.where(both_fluid, 2 * mu[:, None] * mu[None, :] /
-                     np.where(both_fluid, mu[:, None] + mu[None, :], 1.0),
-                     np.maximum(mu[:, None], mu[None, :]))
+    mu_ij = np.where(
+        both_fluid,
+        2 * mu[:, None] * mu[None, :] / np.where(both_fluid, mu[:, None] + mu[None, :], 1.0),
+        np.maximum(mu[:, None], mu[None, :]),
+    )
     pair = inside & (r > 0) & ~(solid[:, None] & solid[None, :])
     safe_r = np.where(inside & (r > 0), r, 1.0)
     dW = np.where(pair, dw(safe_r, R), 0.0)
@@ -244,7 +294,8 @@ def reference_fields(config, transport: float | None = None):
     fv = (inv_n2[:, None] + inv_n2[None, :]) * mu_ij
     e = d / safe_r[..., None]
     F = np.einsum("ij,ijk->ik", fp * dW, e) + np.einsum(
-        "ij,ijk->ik", fv * dW / safe_r, V[:, None, :] - V[None, :, :])
+        "ij,ijk->ik", fv * dW / safe_r, V[:, None, :] - V[None, :, :]
+    )
     if rigid:
         # viscous couples between atoms of the body, with their own velocities
         same = inside & (r > 0) & in_body[:, None] & in_body[None, :]

@@ -29,9 +29,13 @@ def synthetic_run(folder, r_e=R_E, shear=SHEAR, t_end=60.0, phi0=-0.3, orbit=Non
     rows[["ax", "ay", "az"]] = axis
     rows["qw"] = 1.0
     rows.to_csv(folder / outputs.BODIES, index=False)
-    summary = {"wall_velocity": {"top": [shear * 0.005, 0, 0], "bottom": [-shear * 0.005, 0, 0]},
-               "height": 0.01, "rest_density": 1000.0, "viscosity": 0.1,
-               "bodies": [{"index": 1, "shape": "spheroid", "half_axes": [r_e * 1e-3, 1e-3, 1e-3]}]}
+    summary = {
+        "wall_velocity": {"top": [shear * 0.005, 0, 0], "bottom": [-shear * 0.005, 0, 0]},
+        "height": 0.01,
+        "rest_density": 1000.0,
+        "viscosity": 0.1,
+        "bodies": [{"index": 1, "shape": "spheroid", "half_axes": [r_e * 1e-3, 1e-3, 1e-3]}],
+    }
     (folder / outputs.SUMMARY).write_text(json.dumps(summary))
     return folder
 
@@ -59,7 +63,8 @@ def test_rate_fit_separates_the_mean_rotation_from_the_shape(tmp_path):
     # and the two factors give the measured period: T = 4 pi/(gamma kappa sqrt(1 - lambda^2))
     kappa, lam = off["rate_fit"]["mean_rate_ratio"], off["rate_fit"]["strain_coefficient"]
     assert off["period_measured"] == pytest.approx(
-        4 * math.pi / (SHEAR * kappa * math.sqrt(1 - lam**2)), rel=2e-3)
+        4 * math.pi / (SHEAR * kappa * math.sqrt(1 - lam**2)), rel=2e-3
+    )
 
 
 def test_oblate_passages_use_the_fast_angle(tmp_path):
@@ -83,8 +88,15 @@ def test_analyze_command_writes_json_and_plots(tmp_path):
     proc = run_cli("analyze", out)
     assert proc.returncode == 0, proc.stderr
     data = json.loads((out / "jeffery.json").read_text())
-    for key in ("aspect_ratio", "shear_rate", "period_measured", "period_analytic",
-                "period_rel_error", "n_half_periods", "rate_fit"):
+    for key in (
+        "aspect_ratio",
+        "shear_rate",
+        "period_measured",
+        "period_analytic",
+        "period_rel_error",
+        "n_half_periods",
+        "rate_fit",
+    ):
         assert key in data
     assert "mean rotation 1.000" in proc.stdout and "as for r_e = 2" in proc.stdout
     assert (out / "jeffery_angle_body1.png").stat().st_size > 0
@@ -117,10 +129,15 @@ def channel_run(folder, profile, initial="rest", accel=0.0, walls=(-U, U), bodie
     """summary.json and profile.csv of a channel run (rho 1000, nu 1e-4 m^2/s, H 1 cm) whose
     profile.csv holds ``profile``: {time: (z, vx)}."""
     folder.mkdir()
-    summary = {"wall_velocity": {"top": [walls[1], 0, 0], "bottom": [walls[0], 0, 0]},
-               "height": H, "rest_density": 1000.0, "viscosity": 0.1,
-               "body_force": [accel, 0.0, 0.0], "initial_velocity": initial,
-               "bodies": list(bodies)}
+    summary = {
+        "wall_velocity": {"top": [walls[1], 0, 0], "bottom": [walls[0], 0, 0]},
+        "height": H,
+        "rest_density": 1000.0,
+        "viscosity": 0.1,
+        "body_force": [accel, 0.0, 0.0],
+        "initial_velocity": initial,
+        "bodies": list(bodies),
+    }
     (folder / outputs.SUMMARY).write_text(json.dumps(summary))
     rows = [(t, zi, vi) for t, (z, v) in profile.items() for zi, vi in zip(z, v)]
     pd.DataFrame(rows, columns=["time", "z", "vx"]).to_csv(folder / outputs.PROFILE, index=False)
@@ -146,8 +163,7 @@ def test_a_run_started_with_the_couette_profile_is_compared_with_it(tmp_path):
     assert np.abs(df.error).max() < 1e-15
     assert df.attrs == {"reference": "exact steady Couette", "exact": True}
     # the same profile from a run started from rest is far from its start-up solution
-    rest = analysis.profile_vs_theory(channel_run(tmp_path / "r", {t: (Z, steady)
-                                                                    for t in times}))
+    rest = analysis.profile_vs_theory(channel_run(tmp_path / "r", {t: (Z, steady) for t in times}))
     assert rest.attrs["reference"] == "exact Couette start-up"
     early = rest[rest.time == 0.01]
     np.testing.assert_allclose(early.vx_exact, erfc_couette(Z, 0.01), atol=1e-6 * U)
@@ -160,26 +176,41 @@ def test_a_body_force_is_compared_with_poiseuille(tmp_path):
     late = 5 * H**2 / NU  # five viscous times: steady to 1e-20
     early = 0.01  # sqrt(nu t) = 0.1 H: the centre accelerates freely, u = g t
     centre = np.array([0.5 * H])
-    out = channel_run(tmp_path / "p", {early: (centre, [0.0]), late: (Z, np.zeros_like(Z))},
-                      accel=g, walls=(0.0, 0.0))
+    out = channel_run(
+        tmp_path / "p",
+        {early: (centre, [0.0]), late: (Z, np.zeros_like(Z))},
+        accel=g,
+        walls=(0.0, 0.0),
+    )
     df = analysis.profile_vs_theory(out)
     assert df.attrs["reference"] == "exact Poiseuille start-up"
     assert df.vx_exact.iloc[0] == pytest.approx(g * early, rel=1e-3)
     np.testing.assert_allclose(df.vx_exact.iloc[1:], g * Z * (H - Z) / (2 * NU), rtol=1e-12)
     # the walls' steady profile and the body force's start-up add
-    both = analysis.profile_vs_theory(channel_run(
-        tmp_path / "b", {early: (centre, [0.0])}, initial="couette", accel=g))
+    both = analysis.profile_vs_theory(
+        channel_run(tmp_path / "b", {early: (centre, [0.0])}, initial="couette", accel=g)
+    )
     assert both.attrs["reference"] == "exact steady Couette + Poiseuille start-up"
     assert both.vx_exact.iloc[0] == pytest.approx(g * early, rel=1e-3)  # + 0 at the centre
     assert analysis.channel_steady(Z, analysis.summary(out)) == pytest.approx(
-        g * Z * (H - Z) / (2 * NU), rel=1e-12)
+        g * Z * (H - Z) / (2 * NU), rel=1e-12
+    )
 
 
 def test_with_bodies_the_reference_is_named_single_phase(tmp_path):
-    body = {"index": 1, "shape": "sphere", "half_axes": [1e-3] * 3, "n_particles": 10,
-            "particle_mass": 1e-7, "orientation": [1, 0, 0, 0]}
-    out = channel_run(tmp_path / "s", {0.1: (Z, np.zeros_like(Z))}, initial="couette",
-                      bodies=[body])
+    body = {
+        "index": 1,
+        "shape": "sphere",
+        "half_axes": [1e-3] * 3,
+        "n_particles": 10,
+        "particle_mass": 1e-7,
+        "orientation": [1, 0, 0, 0],
+    }
+    out = channel_run(
+        tmp_path / "s", {0.1: (Z, np.zeros_like(Z))}, initial="couette", bodies=[body]
+    )
     df = analysis.profile_vs_theory(out)
-    assert df.attrs == {"reference": "single-phase steady Couette (without the bodies)",
-                        "exact": False}
+    assert df.attrs == {
+        "reference": "single-phase steady Couette (without the bodies)",
+        "exact": False,
+    }

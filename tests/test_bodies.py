@@ -35,8 +35,11 @@ SPHERE = {"shape": "sphere", "radius": 0.0015, "center": [0.002, 0.004, 0.005]}
 def test_angles_give_the_paper_axis():
     for theta, phi in [(0.0, 0.0), (math.pi / 2, 0.0), (math.pi / 2, math.pi / 2), (0.7, 2.1)]:
         axis = rotation_matrix(quaternion_from_angles(theta, phi)) @ [1.0, 0.0, 0.0]
-        expected = [math.sin(theta) * math.sin(phi), math.cos(theta),
-                    math.sin(theta) * math.cos(phi)]
+        expected = [
+            math.sin(theta) * math.sin(phi),
+            math.cos(theta),
+            math.sin(theta) * math.cos(phi),
+        ]
         np.testing.assert_allclose(axis, expected, atol=1e-15)
 
 
@@ -60,9 +63,21 @@ def test_body_across_the_periodic_boundary_gets_image_flags():
 
 def test_quaternion_and_density():
     q = [math.cos(0.3), 0.0, math.sin(0.3), 0.0]
-    plan = prepare(scene_from_dict(with_bodies(
-        {"shape": "ellipsoid", "a": 0.002, "b": 0.0012, "c": 0.001,
-         "center": [0.004, 0.004, 0.005], "quaternion": [2 * x for x in q], "density": 2500.0})))
+    plan = prepare(
+        scene_from_dict(
+            with_bodies(
+                {
+                    "shape": "ellipsoid",
+                    "a": 0.002,
+                    "b": 0.0012,
+                    "c": 0.001,
+                    "center": [0.004, 0.004, 0.005],
+                    "quaternion": [2 * x for x in q],
+                    "density": 2500.0,
+                }
+            )
+        )
+    )
     (body,) = plan.geometry.bodies
     assert np.allclose(body.body.orientation, q)
     assert plan.numerics.body_mass[0] == pytest.approx(2.5 * plan.numerics.mass)
@@ -75,8 +90,9 @@ def test_points_body_from_csv(tmp_path):
     path.write_text("x,y,z\n" + "\n".join(",".join(repr(float(v)) for v in p) for p in pts))
     np.save(tmp_path / "cube.npy", pts)
     for name in ("cube.csv", "cube.npy"):
-        data = with_bodies({"shape": "points", "file": str(tmp_path / name),
-                            "center": [0.00425, 0.00425, 0.00525]})
+        data = with_bodies(
+            {"shape": "points", "file": str(tmp_path / name), "center": [0.00425, 0.00425, 0.00525]}
+        )
         plan = prepare(scene_from_dict(data))
         (body,) = plan.geometry.bodies
         assert body.n_particles == 125 and plan.geometry.n_fluid_removed == 125
@@ -90,8 +106,15 @@ def test_single_phase_has_no_bodies_in_its_input():
 def test_contact_only_with_two_bodies():
     one = render_input(prepare(scene_from_dict(with_bodies(SPHERE))))
     assert "repulsion/exp" not in one and "hybrid" not in one
-    two = render_input(prepare(scene_from_dict(with_bodies(
-        SPHERE, {**SPHERE, "center": [0.006, 0.004, 0.005]}, contact={"walls": True}))))
+    two = render_input(
+        prepare(
+            scene_from_dict(
+                with_bodies(
+                    SPHERE, {**SPHERE, "center": [0.006, 0.004, 0.005]}, contact={"walls": True}
+                )
+            )
+        )
+    )
     assert "pair_style      hybrid/overlay sph/adami" in two and "repulsion/exp" in two
     assert "pair_coeff      2 3 repulsion/exp" in two  # body-wall contact asked for
 
@@ -99,17 +122,25 @@ def test_contact_only_with_two_bodies():
 BAD_BODIES = [
     ({"shape": "cube", "center": [0.004, 0.004, 0.005]}, "shape = 'cube': unknown shape"),
     ({"shape": "spheroid", "a": 0.002, "center": [0.004, 0.004, 0.005]}, "missing key 'b'"),
-    ({"shape": "sphere", "radius": -0.001, "center": [0.004, 0.004, 0.005]},
-     "radius = -0.001: must be positive"),
-    ({"shape": "sphere", "radius": 0.0004, "center": [0.004, 0.004, 0.005]},
-     "too thin to resolve: its thinnest axis is 0.0008 m, less than two lattice spacings"),
-    ({"shape": "sphere", "radius": 0.001, "a": 1.0, "center": [0.004, 0.004, 0.005]},
-     "unknown key 'a'"),
+    (
+        {"shape": "sphere", "radius": -0.001, "center": [0.004, 0.004, 0.005]},
+        "radius = -0.001: must be positive",
+    ),
+    (
+        {"shape": "sphere", "radius": 0.0004, "center": [0.004, 0.004, 0.005]},
+        "too thin to resolve: its thinnest axis is 0.0008 m, less than two lattice spacings",
+    ),
+    (
+        {"shape": "sphere", "radius": 0.001, "a": 1.0, "center": [0.004, 0.004, 0.005]},
+        "unknown key 'a'",
+    ),
     ({**SPHERE, "quaternion": [0, 0, 0, 0]}, "quaternion = [0, 0, 0, 0]: has zero length"),
     ({**SPHERE, "quaternion": [1, 0, 0, 0], "theta": 0.3}, "either theta/phi or a quaternion"),
     ({**SPHERE, "density": 0.0}, "density = 0.0: must be positive"),
-    ({"shape": "points", "file": "nowhere.csv", "center": [0.004, 0.004, 0.005]},
-     "points file not found"),
+    (
+        {"shape": "points", "file": "nowhere.csv", "center": [0.004, 0.004, 0.005]},
+        "points file not found",
+    ),
 ]
 
 
@@ -120,23 +151,33 @@ def test_bad_bodies(body, message):
     assert message in str(info.value) and "[[bodies]] #1" in str(info.value)
 
 
-@pytest.mark.parametrize("content,message", [
-    ("", "holds no points"),
-    ("x,y\n1,2\n", "must hold rows of x, y, z"),
-    ("x,y,z\n1,2,abc\n", "cannot be read"),
-])
+@pytest.mark.parametrize(
+    "content,message",
+    [
+        ("", "holds no points"),
+        ("x,y\n1,2\n", "must hold rows of x, y, z"),
+        ("x,y,z\n1,2,abc\n", "cannot be read"),
+    ],
+)
 def test_bad_points_files(tmp_path, content, message):
     path = tmp_path / "p.csv"
     path.write_text(content)
     with pytest.raises(SceneError, match=message):
-        scene_from_dict(with_bodies({"shape": "points", "file": str(path),
-                                     "center": [0.004, 0.004, 0.005]}))
+        scene_from_dict(
+            with_bodies({"shape": "points", "file": str(path), "center": [0.004, 0.004, 0.005]})
+        )
 
 
-@pytest.mark.parametrize("second,message", [
-    ({**SPHERE, "center": [0.004, 0.004, 0.005]}, "overlaps body 2 (sphere): surface gap -"),
-    ({**SPHERE, "center": [0.0052, 0.004, 0.005]}, "is too close to body 2 (sphere): surface gap"),
-])
+@pytest.mark.parametrize(
+    "second,message",
+    [
+        ({**SPHERE, "center": [0.004, 0.004, 0.005]}, "overlaps body 2 (sphere): surface gap -"),
+        (
+            {**SPHERE, "center": [0.0052, 0.004, 0.005]},
+            "is too close to body 2 (sphere): surface gap",
+        ),
+    ],
+)
 def test_bodies_too_close_are_refused_with_the_distance(second, message):
     with pytest.raises(SceneError, match=re.escape("body 1 (sphere) " + message)):
         prepare(scene_from_dict(with_bodies(SPHERE, second)))
@@ -154,11 +195,14 @@ def test_bodies_just_far_enough_are_accepted():
     prepare(scene_from_dict(with_bodies(SPHERE, {**SPHERE, "center": [0.006, 0.004, 0.005]})))
 
 
-@pytest.mark.parametrize("contact,message", [
-    ({"f0": -1.0}, "[contact] f0 = -1.0: must be positive"),
-    ({"tau": 0.0}, "[contact] tau = 0.0: must be positive"),
-    ({"walls": "yes"}, "[contact] walls = 'yes': must be true or false"),
-])
+@pytest.mark.parametrize(
+    "contact,message",
+    [
+        ({"f0": -1.0}, "[contact] f0 = -1.0: must be positive"),
+        ({"tau": 0.0}, "[contact] tau = 0.0: must be positive"),
+        ({"walls": "yes"}, "[contact] walls = 'yes': must be true or false"),
+    ],
+)
 def test_bad_contact(contact, message):
     with pytest.raises(SceneError) as info:
         scene_from_dict(with_bodies(SPHERE, contact=contact))
@@ -167,27 +211,59 @@ def test_bad_contact(contact, message):
 
 @pytest.fixture(scope="module")
 def two_bodies(tmp_path_factory):
-    data = with_bodies({**SPHERE, "center": [0.0005, 0.004, 0.005]},
-                       {"shape": "spheroid", "a": 0.0015, "b": 0.001,
-                        "center": [0.0045, 0.004, 0.005], "theta": 1.0, "phi": 0.3})
+    data = with_bodies(
+        {**SPHERE, "center": [0.0005, 0.004, 0.005]},
+        {
+            "shape": "spheroid",
+            "a": 0.0015,
+            "b": 0.001,
+            "center": [0.0045, 0.004, 0.005],
+            "theta": 1.0,
+            "phi": 0.3,
+        },
+    )
     return run(scene_from_dict(data), tmp_path_factory.mktemp("bodies") / "out", progress=False)
 
 
 def test_bodies_csv_contract(two_bodies):
     df = pd.read_csv(two_bodies.out / "bodies.csv")
-    assert list(df.columns) == ["time", "body", "x", "y", "z", "vx", "vy", "vz", "wx", "wy",
-                                "wz", "qw", "qx", "qy", "qz", "fx", "fy", "fz", "ax", "ay",
-                                "az", "theta", "phi"]
+    assert list(df.columns) == [
+        "time",
+        "body",
+        "x",
+        "y",
+        "z",
+        "vx",
+        "vy",
+        "vz",
+        "wx",
+        "wy",
+        "wz",
+        "qw",
+        "qx",
+        "qy",
+        "qz",
+        "fx",
+        "fy",
+        "fz",
+        "ax",
+        "ay",
+        "az",
+        "theta",
+        "phi",
+    ]
     first = df[df.time == 0.0].set_index("body")
     assert list(first.index) == [1, 2]
     # the start orientation is the scene's: the spheroid's a-axis at theta = 1, phi = 0.3
     a = first.loc[2, ["ax", "ay", "az"]].to_numpy(dtype=float)
-    np.testing.assert_allclose(a, [math.sin(1) * math.sin(0.3), math.cos(1),
-                                   math.sin(1) * math.cos(0.3)], atol=1e-12)
+    np.testing.assert_allclose(
+        a, [math.sin(1) * math.sin(0.3), math.cos(1), math.sin(1) * math.cos(0.3)], atol=1e-12
+    )
     assert first.loc[2, "theta"] == pytest.approx(1.0) and first.loc[2, "phi"] == pytest.approx(0.3)
     # the centre of mass, unwrapped, of the sphere across the periodic boundary
-    np.testing.assert_allclose(first.loc[1, ["x", "y", "z"]].to_numpy(dtype=float),
-                               [0.0005, 0.004, 0.005], atol=1e-12)
+    np.testing.assert_allclose(
+        first.loc[1, ["x", "y", "z"]].to_numpy(dtype=float), [0.0005, 0.004, 0.005], atol=1e-12
+    )
 
 
 def test_summary_reports_each_body(two_bodies):
@@ -220,24 +296,39 @@ def test_body_trajectories_on_one_and_two_ranks_and_two_threads(tmp_path):
     with 2 OpenMP threads (1 rank), whose shares of the lists are made at each neighbour
     list build (two in each 50-step chunk here) and kept in between."""
     # off the centre plane, so that both bodies translate with the flow and turn
-    data = with_bodies({**SPHERE, "center": [0.0005, 0.004, 0.0035]},
-                       {"shape": "spheroid", "a": 0.0015, "b": 0.001,
-                        "center": [0.0045, 0.004, 0.0065], "theta": 1.0, "phi": 0.3})
+    data = with_bodies(
+        {**SPHERE, "center": [0.0005, 0.004, 0.0035]},
+        {
+            "shape": "spheroid",
+            "a": 0.0015,
+            "b": 0.001,
+            "center": [0.0045, 0.004, 0.0065],
+            "theta": 1.0,
+            "phi": 0.3,
+        },
+    )
     data["fluid"]["initial_velocity"] = "couette"
     data["run"].update(dt=2e-4, end_time=0.02, output_interval=0.01)
     frames = {}
     for name, np_, threads in (("np1", 1, 1), ("np2", 2, 1), ("t2", 1, 2)):
-        result = run(scene_from_dict(data), tmp_path / name, np=np_, threads=threads,
-                     progress=False)
+        result = run(
+            scene_from_dict(data), tmp_path / name, np=np_, threads=threads, progress=False
+        )
         assert result.summary["n_steps"] == 100 and result.summary["n_ranks"] == np_
         frames[name] = pd.read_csv(tmp_path / name / "bodies.csv")
     a = frames["np1"]
     for other in ("np2", "t2"):
         b = frames[other]
         assert a.shape == b.shape
-        for cols in (["x", "y", "z"], ["vx", "vy", "vz"], ["wx", "wy", "wz"],
-                     ["qw", "qx", "qy", "qz"]):
+        for cols in (
+            ["x", "y", "z"],
+            ["vx", "vy", "vz"],
+            ["wx", "wy", "wz"],
+            ["qw", "qx", "qy", "qz"],
+        ):
             scale = np.abs(a[cols].to_numpy()).max()
             assert scale > 0.0
             assert np.abs(a[cols].to_numpy() - b[cols].to_numpy()).max() <= 1e-8 * scale, (
-                other, cols)
+                other,
+                cols,
+            )

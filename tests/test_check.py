@@ -33,7 +33,8 @@ def test_supersonic_settings_are_refused_before_the_run(tmp_path):
     path.write_text(
         "[scene]\nname='fast'\n[domain]\nlx=0.004\nly=0.004\nheight=0.01\nresolution=20\n"
         "[fluid]\ndensity=1000.0\nviscosity=0.1\nsound_speed=0.005\n[walls]\nspeed=0.01\n"
-        "[run]\nend_time=0.01\n")
+        "[run]\nend_time=0.01\n"
+    )
     proc = run_cli("check", path)
     assert proc.returncode == 2 and "refused: Mach number 2 >= 1" in proc.stdout
     proc = run_cli("run", path, "-o", tmp_path / "out")
@@ -68,17 +69,17 @@ def test_thin_bodies_are_warned_about_and_contact_limits_the_time_step():
     plan = prepare(scene_from_dict(data))
     report = assess(plan)
     assert any("body 1 (spheroid) is 2.4 particles across" in w for w in report.warnings)
-    assert not any("body 2 (sphere) is" in w and "particles across" in w
-                   for w in report.warnings)
+    assert not any("body 2 (sphere) is" in w and "particles across" in w for w in report.warnings)
     assert "contact (0.2 sqrt(M/k))" in plan.numerics.dt_limits
 
 
 def test_a_reader_that_stops_early_gets_no_traceback():
     """lammps-susp check | head: the pipe closes before the report is written; the command
     stops with status 1 and nothing on stderr (it printed a BrokenPipeError traceback)."""
-    proc = subprocess.Popen(cli_command() + ["check"], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
-    proc.stdout.close()    # long before the child has imported lammps_susp
+    proc = subprocess.Popen(
+        cli_command() + ["check"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    proc.stdout.close()  # long before the child has imported lammps_susp
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 1, err
     assert err == ""

@@ -33,9 +33,9 @@ def test_fields_equal_fix_pair(new_lammps, config):
     nlocal = lmp.extract_global("nlocal")
     ours = lmp.numpy.extract_compute("fields", LMP_STYLE_ATOM, LMP_TYPE_ARRAY)[:nlocal]
     pair = lmp.numpy.extract_fix("fields", LMP_STYLE_ATOM, LMP_TYPE_ARRAY)[:nlocal]
-    np.testing.assert_array_equal(ours[:, 0], pair[:, 0])    # number density
-    np.testing.assert_array_equal(ours[:, 1], pair[:, 1])    # pressure
-    np.testing.assert_array_equal(ours[:, 3], pair[:, 2])    # solid fraction
+    np.testing.assert_array_equal(ours[:, 0], pair[:, 0])  # number density
+    np.testing.assert_array_equal(ours[:, 1], pair[:, 1])  # pressure
+    np.testing.assert_array_equal(ours[:, 3], pair[:, 2])  # solid fraction
     mass = sph_cases.mass()
     np.testing.assert_allclose(ours[:, 2], mass * pair[:, 0], rtol=1e-15)
     assert ours[:, 3].max() == pytest.approx(1.0) and np.all(ours[:, 0] > 0.0)
@@ -49,11 +49,14 @@ def test_force_sum_equals_compute_reduce(new_lammps, config):
     np.testing.assert_array_equal(ours, reduce)
 
 
-@pytest.mark.parametrize("command,message", [
-    ("compute c all sph/adami/atom", "needs at least one field"),
-    ("compute c all sph/adami/atom velocity", "unknown field 'velocity'"),
-    ("compute c all force/sum x", "takes no arguments"),
-])
+@pytest.mark.parametrize(
+    "command,message",
+    [
+        ("compute c all sph/adami/atom", "needs at least one field"),
+        ("compute c all sph/adami/atom velocity", "unknown field 'velocity'"),
+        ("compute c all force/sum x", "takes no arguments"),
+    ],
+)
 def test_bad_arguments(new_lammps, command, message):
     lmp = new_lammps()
     lmp.commands_string("units si\nregion box block 0 1 0 1 0 1\ncreate_box 1 box\n")

@@ -9,14 +9,18 @@ from lammps_susp.errors import DamagedOutputError
 
 
 def frame(step, rows):
-    head = (f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{len(rows)}\nITEM: BOX BOUNDS pp "
-            "pp ff\n0 1\n0 1\n-0.5 1.5\nITEM: ATOMS id type mol x y z vx vy vz density\n")
+    head = (
+        f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{len(rows)}\nITEM: BOX BOUNDS pp "
+        "pp ff\n0 1\n0 1\n-0.5 1.5\nITEM: ATOMS id type mol x y z vx vy vz density\n"
+    )
     return head + "".join(" ".join(map(str, r)) + " \n" for r in rows)
 
 
-ROWS = [(3, 3, 1, 0.5, 0.5, 0.5, 0.0, 0.0, 0.0, 1000.0),
-        (1, 1, 0, 0.1, 0.2, 0.3, 1e-3, -2e-3, 3e-3, 999.5),
-        (2, 2, 0, 0.4, 0.5, -0.25, 0.01, 0.0, 0.0, 1001.25)]
+ROWS = [
+    (3, 3, 1, 0.5, 0.5, 0.5, 0.0, 0.0, 0.0, 1000.0),
+    (1, 1, 0, 0.1, 0.2, 0.3, 1e-3, -2e-3, 3e-3, 999.5),
+    (2, 2, 0, 0.4, 0.5, -0.25, 0.01, 0.0, 0.0, 1001.25),
+]
 
 
 def test_frames_sorted_by_id(tmp_path):
@@ -35,14 +39,21 @@ def test_frames_sorted_by_id(tmp_path):
     np.testing.assert_array_equal(again.frame(1)["x"], dump.frame(1)["x"])
 
 
-@pytest.mark.parametrize("text,message", [
-    ("", "particles.lammpstrj is empty"),
-    ("nothing here\n", "particles.lammpstrj holds no particle frame"),
-    (frame(0, ROWS) + frame(10, ROWS)[:-30], "the frame of step 10 holds 2 complete atom row(s) "
-                                             "of 3 (truncated?)"),
-    (frame(0, ROWS).replace("\n3\nITEM: BOX", "\nmany\nITEM: BOX"),
-     "the frame header at byte 0 is not a LAMMPS dump header"),
-])
+@pytest.mark.parametrize(
+    "text,message",
+    [
+        ("", "particles.lammpstrj is empty"),
+        ("nothing here\n", "particles.lammpstrj holds no particle frame"),
+        (
+            frame(0, ROWS) + frame(10, ROWS)[:-30],
+            "the frame of step 10 holds 2 complete atom row(s) of 3 (truncated?)",
+        ),
+        (
+            frame(0, ROWS).replace("\n3\nITEM: BOX", "\nmany\nITEM: BOX"),
+            "the frame header at byte 0 is not a LAMMPS dump header",
+        ),
+    ],
+)
 def test_damaged_dumps_are_named(tmp_path, text, message):
     path = tmp_path / "particles.lammpstrj"
     path.write_text(text)

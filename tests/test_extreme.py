@@ -30,8 +30,10 @@ def reynolds(re):
     """Couette flow at Re = rho U H/mu (U = 0.01 m/s) with a sphere of radius 3 dx."""
     data = _base(lx=0.008, ly=0.008)
     data["fluid"] = {"density": 1000.0, "reynolds": re, "initial_velocity": "couette"}
-    data["run"] = {"end_time": 0.01 if re < 1 else 0.2,
-                   "output_interval": 0.002 if re < 1 else 0.02}
+    data["run"] = {
+        "end_time": 0.01 if re < 1 else 0.2,
+        "output_interval": 0.002 if re < 1 else 0.02,
+    }
     data["bodies"] = [{"shape": "sphere", "radius": 3 * DX, "center": [0.004, 0.004, 0.006]}]
     return data
 
@@ -44,11 +46,21 @@ def aspect(r_e):
     data["fluid"] = {"density": 1000.0, "viscosity": 0.1, "initial_velocity": "couette"}
     data["run"] = {"end_time": 0.01, "output_interval": 0.002}
     if r_e > 1:
-        body = {"a": 10 * dx, "b": dx, "center": [16 * dx, 6 * dx, 0.005],
-                "theta": math.pi / 2, "phi": math.pi / 2}
+        body = {
+            "a": 10 * dx,
+            "b": dx,
+            "center": [16 * dx, 6 * dx, 0.005],
+            "theta": math.pi / 2,
+            "phi": math.pi / 2,
+        }
     else:
-        body = {"a": dx, "b": 10 * dx, "center": [16 * dx, 16 * dx, 0.005],
-                "theta": math.pi / 2, "phi": 0.0}
+        body = {
+            "a": dx,
+            "b": 10 * dx,
+            "center": [16 * dx, 16 * dx, 0.005],
+            "theta": math.pi / 2,
+            "phi": 0.0,
+        }
     data["bodies"] = [{"shape": "spheroid", **body}]
     return data
 
@@ -63,10 +75,18 @@ def collision(f0_factor=1.0):
     data["fluid"]["sound_speed"] = 1.5
     data["run"] = {"end_time": 0.04, "output_interval": 0.002}
     data["bodies"] = [
-        {"shape": "sphere", "radius": 3 * DX, "center": [0.0025, 0.003, 0.005],
-         "velocity": [0.01, 0.0, 0.0]},
-        {"shape": "sphere", "radius": 3 * DX, "center": [0.0025 + 7 * DX, 0.003, 0.005],
-         "velocity": [-0.01, 0.0, 0.0]},
+        {
+            "shape": "sphere",
+            "radius": 3 * DX,
+            "center": [0.0025, 0.003, 0.005],
+            "velocity": [0.01, 0.0, 0.0],
+        },
+        {
+            "shape": "sphere",
+            "radius": 3 * DX,
+            "center": [0.0025 + 7 * DX, 0.003, 0.005],
+            "velocity": [-0.01, 0.0, 0.0],
+        },
     ]
     if f0_factor != 1.0:
         default = prepare(scene_from_dict(data)).numerics.contact.f0
@@ -82,8 +102,9 @@ def density(rho_b):
     data["fluid"]["sound_speed"] = 1.0
     data["body_force"] = {"acceleration": [0.0, 0.0, -0.1]}
     data["run"] = {"end_time": 0.05, "output_interval": 0.005}
-    data["bodies"] = [{"shape": "sphere", "radius": 3 * DX, "center": [0.004, 0.004, 0.005],
-                       "density": rho_b}]
+    data["bodies"] = [
+        {"shape": "sphere", "radius": 3 * DX, "center": [0.004, 0.004, 0.005], "density": rho_b}
+    ]
     return data
 
 

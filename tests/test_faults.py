@@ -31,17 +31,26 @@ from lammps_susp.driver import chunk_length
 from lammps_susp.errors import DamagedOutputError, OutputExistsError, SceneError
 from lammps_susp.runner import lammps_reads_restart
 
-SCENE = ("[scene]\nname='t'\n[domain]\nlx=0.004\nly=0.004\nheight=0.01\nresolution=20\n"
-         "[fluid]\ndensity=1000.0\nviscosity=0.1\n[walls]\nspeed=0.01\n[run]\n")
+SCENE = (
+    "[scene]\nname='t'\n[domain]\nlx=0.004\nly=0.004\nheight=0.01\nresolution=20\n"
+    "[fluid]\ndensity=1000.0\nviscosity=0.1\n[walls]\nspeed=0.01\n[run]\n"
+)
 
 
-def scene_file(folder: Path, end_time: float, restart_interval: float,
-               particles_interval: float | None = None, output_interval: float = 0.01) -> Path:
+def scene_file(
+    folder: Path,
+    end_time: float,
+    restart_interval: float,
+    particles_interval: float | None = None,
+    output_interval: float = 0.01,
+) -> Path:
     """A 1792-particle Couette scene with outputs every 0.01 s (14 steps) unless asked."""
     path = folder / "scene.toml"
     extra = f"particles_interval={particles_interval}\n" if particles_interval else ""
-    path.write_text(SCENE + f"end_time={end_time}\noutput_interval={output_interval}\n"
-                            f"restart_interval={restart_interval}\n{extra}")
+    path.write_text(
+        SCENE + f"end_time={end_time}\noutput_interval={output_interval}\n"
+        f"restart_interval={restart_interval}\n{extra}"
+    )
     return path
 
 
@@ -51,12 +60,14 @@ def output_steps(out: Path) -> list[int]:
         lines = (out / outputs.RHEOLOGY_RAW).read_text().splitlines()
     except OSError:
         return []
-    return [int(line.split()[0]) for line in lines
-            if line.strip() and not line.startswith("#") and len(line.split()) == 3]
+    return [
+        int(line.split()[0])
+        for line in lines
+        if line.strip() and not line.startswith("#") and len(line.split()) == 3
+    ]
 
 
-def wait_for_output_step(out: Path, proc: subprocess.Popen, after: int = 0,
-                         timeout=120) -> int:
+def wait_for_output_step(out: Path, proc: subprocess.Popen, after: int = 0, timeout=120) -> int:
     """The first output step after ``after`` as soon as rheology.lammps has it."""
     deadline = time.time() + timeout
     while time.time() < deadline and proc.poll() is None:
@@ -77,9 +88,14 @@ def start(*args, cwd=None) -> subprocess.Popen:
     """The CLI in a child process, its signals at their default actions as in a terminal (a
     test session started in the background ignores SIGINT, and
     children inherit that)."""
-    return subprocess.Popen(cli_command() + [str(a) for a in args], cwd=cwd, text=True,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            preexec_fn=_default_signals)
+    return subprocess.Popen(
+        cli_command() + [str(a) for a in args],
+        cwd=cwd,
+        text=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        preexec_fn=_default_signals,
+    )
 
 
 def wait_for_restart(out: Path, proc: subprocess.Popen, step: int = 1, timeout=120) -> dict:
@@ -102,16 +118,22 @@ def run_watched(out: Path, *args, timeout=240) -> subprocess.CompletedProcess:
     """The CLI run to its end; if it does not end in ``timeout`` seconds, the test fails
     with what each process of the run was doing (state, kernel wait channel and, where
     py-spy is installed, its Python and native stacks), then the processes are killed."""
-    proc = subprocess.Popen(cli_command() + [str(a) for a in args], text=True,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc = subprocess.Popen(
+        cli_command() + [str(a) for a in args],
+        text=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
     try:
         stdout, stderr = proc.communicate(timeout=timeout)
     except subprocess.TimeoutExpired:
         report = [describe_process(pid) for pid in processes_naming(out)]
         proc.kill()
         proc.communicate()
-        raise AssertionError(f"{' '.join(map(str, args[:2]))} did not end in {timeout} s; "
-                             "its processes:\n" + "\n".join(report)) from None
+        raise AssertionError(
+            f"{' '.join(map(str, args[:2]))} did not end in {timeout} s; "
+            "its processes:\n" + "\n".join(report)
+        ) from None
     return subprocess.CompletedProcess(proc.args, proc.returncode, stdout, stderr)
 
 
@@ -125,8 +147,12 @@ def describe_process(pid: int) -> str:
         return f"{pid}: gone ({err.strerror})"
     text = f"{pid} [{state}, {wchan}] {cmd}"
     if shutil.which("py-spy"):
-        dump = subprocess.run(["py-spy", "dump", "--native", "--pid", str(pid)],
-                              capture_output=True, text=True, timeout=30)
+        dump = subprocess.run(
+            ["py-spy", "dump", "--native", "--pid", str(pid)],
+            capture_output=True,
+            text=True,
+            timeout=30,
+        )
         text += "\n" + (dump.stdout or dump.stderr)[-3000:]
     return text
 
@@ -167,8 +193,11 @@ def assert_complete_profile(out: Path, end_time: float) -> None:
 
 
 def digest(folder: Path) -> dict[str, str]:
-    return {p.name: hashlib.sha256(p.read_bytes()).hexdigest()
-            for p in sorted(folder.iterdir()) if p.is_file()}
+    return {
+        p.name: hashlib.sha256(p.read_bytes()).hexdigest()
+        for p in sorted(folder.iterdir())
+        if p.is_file()
+    }
 
 
 def assert_no_partial_files(out: Path) -> None:
@@ -187,8 +216,7 @@ def assert_no_partial_files(out: Path) -> None:
 def mounted(folder: Path, *options: str, source: str = "tmpfs", fstype=("-t", "tmpfs")):
     """``folder`` as a mount of its own (root only; the test is skipped when refused)."""
     folder.mkdir(parents=True, exist_ok=True)
-    cmd = ["mount", *fstype, *(["-o", ",".join(options)] if options else []), source,
-           str(folder)]
+    cmd = ["mount", *fstype, *(["-o", ",".join(options)] if options else []), source, str(folder)]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     if proc.returncode != 0:
         pytest.skip(f"cannot mount ({' '.join(cmd)}): {proc.stderr.strip() or 'refused'}")
@@ -199,6 +227,7 @@ def mounted(folder: Path, *options: str, source: str = "tmpfs", fstype=("-t", "t
 
 
 # ------------------------------------------------------------------------------- signals
+
 
 def test_sigterm_stops_one_rank_and_resume_continues(tmp_path):
     path, out = scene_file(tmp_path, 2.0, 0.3), tmp_path / "out"
@@ -329,6 +358,7 @@ def test_no_rank_outlives_the_command(tmp_path, sig):
 
 # ------------------------------------------------------------------------ full disk, writes
 
+
 @pytest.mark.parametrize("np_", [1, pytest.param(2, marks=pytest.mark.mpi)])
 def test_full_disk_stops_the_run_with_one_line_and_the_folder_resumes(tmp_path, np_):
     """A 900 kB tmpfs holds the first restart (step 420) and fills at the particle frame
@@ -370,8 +400,9 @@ def test_read_only_folders_are_refused_before_anything_is_written(tmp_path):
     before = digest(out)
     view = tmp_path / "view"
     with mounted(view, "bind", source=str(out), fstype=()):
-        done = subprocess.run(["mount", "-o", "remount,bind,ro", str(view)],
-                              capture_output=True, text=True)
+        done = subprocess.run(
+            ["mount", "-o", "remount,bind,ro", str(view)], capture_output=True, text=True
+        )
         if done.returncode != 0:
             pytest.skip(f"cannot remount a bind mount read-only: {done.stderr.strip()}")
         proc = run_cli("run", path, "-o", view, "--resume", "--no-progress")
@@ -390,8 +421,11 @@ def test_a_failed_write_of_progress_json_stops_every_rank(tmp_path, np_):
     proc = run_cli("run", path, "-o", out, "--no-progress", "--overwrite", "--np", np_)
     lines = proc.stderr.strip().splitlines()
     assert proc.returncode == 1 and len(lines) == 1, proc.stderr
-    assert "stopped at step 140 of 840" in lines[0] and "progress.json cannot be written: Is a " \
-        "directory" in lines[0] and "no restart file recorded" in lines[0]
+    assert (
+        "stopped at step 140 of 840" in lines[0]
+        and "progress.json cannot be written: Is a directory" in lines[0]
+        and "no restart file recorded" in lines[0]
+    )
     summary = json.loads((out / outputs.SUMMARY).read_text())
     assert summary["n_steps"] == 140 and not (out / outputs.PROGRESS).exists()
     assert_none_left(out)
@@ -413,6 +447,7 @@ def test_a_summary_json_that_cannot_be_written_is_still_reported(tmp_path, np_):
 
 
 # ------------------------------------------------------------------------------- resume
+
 
 @pytest.fixture(scope="module")
 def killed(tmp_path_factory) -> Path:
@@ -443,9 +478,12 @@ def test_restart_files_are_checked_for_completeness(killed, tmp_path):
     assert outputs.restart_step(newest) == state["step"]
     assert lammps_reads_restart(newest, 1792) is None
     data = newest.read_bytes()
-    for size, message in ((len(data) - 1, "end-of-file marker is missing"),
-                          (len(data) // 2, "end-of-file marker is missing"),
-                          (30, "truncated (30 bytes)"), (0, "is empty")):
+    for size, message in (
+        (len(data) - 1, "end-of-file marker is missing"),
+        (len(data) // 2, "end-of-file marker is missing"),
+        (30, "truncated (30 bytes)"),
+        (0, "is empty"),
+    ):
         copy = tmp_path / f"cut{size}.lammps"
         copy.write_bytes(data[:size])
         with pytest.raises(DamagedOutputError, match=re.escape(message)):
@@ -476,13 +514,16 @@ def test_resume_falls_back_to_the_older_restart_and_says_so(killed, tmp_path):
     assert_complete_profile(out, 0.6)
 
 
-@pytest.mark.parametrize("damage", ["both truncated", "older holds another step",
-                                    "a damaged frame before the cut"])
+@pytest.mark.parametrize(
+    "damage", ["both truncated", "older holds another step", "a damaged frame before the cut"]
+)
 def test_resume_refuses_with_the_outputs_untouched(killed, tmp_path, damage):
     out, path = copy_of(killed, tmp_path)
     state = outputs.read_progress(out)
-    newest, older = out / state["restart"], out / next(n for n in outputs.RESTARTS
-                                                       if n != state["restart"])
+    newest, older = (
+        out / state["restart"],
+        out / next(n for n in outputs.RESTARTS if n != state["restart"]),
+    )
     if damage == "both truncated":
         for p in (newest, older):
             p.write_bytes(p.read_bytes()[:-100])
@@ -495,7 +536,7 @@ def test_resume_refuses_with_the_outputs_untouched(killed, tmp_path, damage):
         dump = out / outputs.DUMP
         text = dump.read_text()
         second = text.index("ITEM: TIMESTEP", 10)
-        dump.write_text(text[:second - 200] + text[second:])  # frame 0 loses rows
+        dump.write_text(text[: second - 200] + text[second:])  # frame 0 loses rows
         message = "particles.lammpstrj is damaged at line 1: step 0 is incomplete"
     before = digest(out)
     proc = run_cli("run", path, "-o", out, "--resume", "--no-progress")
@@ -510,8 +551,10 @@ def test_resume_refuses_with_the_outputs_untouched(killed, tmp_path, damage):
 
 def test_cutting_back_keeps_complete_records_and_drops_a_cut_tail(tmp_path):
     dump = tmp_path / "d.lammpstrj"
-    frame = ("ITEM: TIMESTEP\n{}\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS pp pp ff\n0 1\n"
-             "0 1\n0 1\nITEM: ATOMS id x\n1 0.5\n2 0.25\n")
+    frame = (
+        "ITEM: TIMESTEP\n{}\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS pp pp ff\n0 1\n"
+        "0 1\n0 1\nITEM: ATOMS id x\n1 0.5\n2 0.25\n"
+    )
     whole = frame.format(0) + frame.format(10) + frame.format(20)
     for tail in ("", frame.format(30)[:-3], frame.format(30)[:17], "ITEM: TIM"):
         dump.write_text(whole + tail)
@@ -531,17 +574,31 @@ def test_cutting_back_keeps_complete_records_and_drops_a_cut_tail(tmp_path):
 def test_overwrite_removes_derived_files_or_refuses(tmp_path):
     out = tmp_path / "out"
     out.mkdir()
-    ours = ["summary.json", "profile.csv", "jeffery.json", "report.html", "particles.pvd",
-            "field.gif", "profile.png", "profile.pdf", "field_xz_body1.svg",
-            "field_xy_t0.25.png", "jeffery_angle_body2.png", "progress.json.tmp"]
+    ours = [
+        "summary.json",
+        "profile.csv",
+        "jeffery.json",
+        "report.html",
+        "particles.pvd",
+        "field.gif",
+        "profile.png",
+        "profile.pdf",
+        "field_xz_body1.svg",
+        "field_xy_t0.25.png",
+        "jeffery_angle_body2.png",
+        "progress.json.tmp",
+    ]
     mine = ["notes.txt", "my-figure.png", "profile.png.bak"]
     for name in ours + mine:
         (out / name).write_text("x")
     (out / "vtk").mkdir()
     (out / "vtk" / "particles_0000.vtu").write_text("x")
     (out / "vtk" / "mine.txt").write_text("x")
-    with pytest.raises(OutputExistsError, match=r"vtk' holds 1 file\(s\) that lammps-susp "
-                                                r"does not write \(mine.txt\)"):
+    with pytest.raises(
+        OutputExistsError,
+        match=r"vtk' holds 1 file\(s\) that lammps-susp "
+        r"does not write \(mine.txt\)",
+    ):
         outputs.prepare_folder(out, overwrite=True)
     assert sorted(p.name for p in out.iterdir()) == sorted(ours + mine + ["vtk"])
     (out / "vtk" / "mine.txt").unlink()

@@ -33,23 +33,36 @@ def suspension(tmp_path_factory):
     data["run"] = {"end_time": 0.01, "output_interval": 0.0025}
     data["bodies"] = [
         {"shape": "sphere", "radius": RADIUS, "center": [0.002, 0.004, 0.004]},
-        {"shape": "spheroid", "a": A, "b": B, "center": [0.0055, 0.004, 0.006],
-         "theta": math.pi / 2, "phi": PHI},
+        {
+            "shape": "spheroid",
+            "a": A,
+            "b": B,
+            "center": [0.0055, 0.004, 0.006],
+            "theta": math.pi / 2,
+            "phi": PHI,
+        },
     ]
     out = tmp_path_factory.mktemp("plot") / "out"
     run(scene_from_dict(data), out, progress=False)
     plain = run_cli("plot", out, "--format", "png,pdf,svg", "--movie")
     assert plain.returncode == 0, plain.stderr
     vtk_after_plain = (out / "particles.pvd").exists()
-    again = run_cli("plot", out, "--vtk", "--jobs", "2", "--times", "0,0.01", "--field", "vx",
-                    "--format", "svg")
+    again = run_cli(
+        "plot", out, "--vtk", "--jobs", "2", "--times", "0,0.01", "--field", "vx", "--format", "svg"
+    )
     assert again.returncode == 0, again.stderr
-    return types.SimpleNamespace(out=out, plain=plain, again=again,
-                                 vtk_after_plain=vtk_after_plain)
+    return types.SimpleNamespace(out=out, plain=plain, again=again, vtk_after_plain=vtk_after_plain)
 
 
-FIGURES = ["profile", "field_xz_body1", "field_xy", "bodies_height", "surface_point",
-           "jeffery_rate_body2", "jeffery_angle_body2"]
+FIGURES = [
+    "profile",
+    "field_xz_body1",
+    "field_xy",
+    "bodies_height",
+    "surface_point",
+    "jeffery_rate_body2",
+    "jeffery_angle_body2",
+]
 
 
 def png_size(path):
@@ -63,8 +76,11 @@ def svg_texts(path) -> list[str]:
     mathtext's glyph breaks removed."""
     root = ET.parse(path).getroot()
     assert root.tag.endswith("svg")
-    return ["".join("".join(e.itertext()).split()).replace("\xa0", "")
-            for e in root.iter() if e.tag.endswith("text")]
+    return [
+        "".join("".join(e.itertext()).split()).replace("\xa0", "")
+        for e in root.iter()
+        if e.tag.endswith("text")
+    ]
 
 
 @pytest.mark.parametrize("name", FIGURES)
@@ -160,8 +176,14 @@ def test_field_at_the_start_is_the_couette_profile(suspension):
         y = np.full_like(aa, offset) if plane == "xz" else bb
         far = (z > support) & (z < H - support)
         for b in states:
-            far &= np.sqrt((aa - b["centre"][0]) ** 2 + (y - b["centre"][1]) ** 2
-                           + (z - b["centre"][2]) ** 2) > max(b["half_axes"]) + support
+            far &= (
+                np.sqrt(
+                    (aa - b["centre"][0]) ** 2
+                    + (y - b["centre"][1]) ** 2
+                    + (z - b["centre"][2]) ** 2
+                )
+                > max(b["half_axes"]) + support
+            )
         assert far.sum() > 100
         np.testing.assert_allclose(f.vx[far], U * (2 * z[far] / H - 1), atol=0.005 * U)
         np.testing.assert_allclose(f.v[far], 0.0, atol=0.005 * U)  # vz or vy
@@ -184,7 +206,8 @@ def test_body_sections_are_the_exact_shapes(suspension):
     assert abs(abs(tip @ np.array([math.sin(PHI), math.cos(PHI)])) - A) < 1e-3 * A
     # grid points inside a section are masked for the streamlines
     assert f.inside.sum() * (s["spacing"] / 2) ** 2 == pytest.approx(
-        math.pi * (RADIUS**2 + A * B), rel=0.1)
+        math.pi * (RADIUS**2 + A * B), rel=0.1
+    )
     xy = figures.slice_field(s, frame, t, "xy", 0.004, states)
     assert [sec.body for sec in xy.sections] == [1]
     assert xy.sections[0].area == pytest.approx(math.pi * RADIUS**2, rel=1e-3)
@@ -192,8 +215,13 @@ def test_body_sections_are_the_exact_shapes(suspension):
 
 def test_a_body_across_the_periodic_boundary_is_drawn_on_both_sides():
     s = {"box": [[0.0, 0.008], [0.0, 0.008], [-0.002, 0.012]], "spacing": 5e-4}
-    state = {"index": 1, "shape": "sphere", "half_axes": np.full(3, 0.001),
-             "centre": np.array([0.0002, 0.004, 0.005]), "rotation": np.eye(3)}
+    state = {
+        "index": 1,
+        "shape": "sphere",
+        "half_axes": np.full(3, 0.001),
+        "centre": np.array([0.0002, 0.004, 0.005]),
+        "rotation": np.eye(3),
+    }
     grid = np.array([[0.0079, 0.004, 0.005], [0.0040, 0.004, 0.005]])
     sections, inside = figures._sections_and_mask(s, [state], "xz", 0.004, grid, None)
     centres = sorted(round(sec.centre[0], 6) for sec in sections)

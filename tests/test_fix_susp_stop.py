@@ -53,14 +53,17 @@ def test_no_descriptor_never_stops(new_lammps):
     assert lmp.extract_global("ntimestep") == 25 and _stopped(lmp) == -1
 
 
-@pytest.mark.parametrize("args,message", [
-    ("", "takes two arguments"),
-    ("3", "takes two arguments"),
-    ("x 10", "fd must be -1 (none) or a file descriptor >= 0, got 'x'"),
-    ("-2 10", "got '-2'"),
-    ("3 0", "every must be a whole number of steps >= 1, got '0'"),
-    ("3 1.5", "got '1.5'"),
-])
+@pytest.mark.parametrize(
+    "args,message",
+    [
+        ("", "takes two arguments"),
+        ("3", "takes two arguments"),
+        ("x 10", "fd must be -1 (none) or a file descriptor >= 0, got 'x'"),
+        ("-2 10", "got '-2'"),
+        ("3 0", "every must be a whole number of steps >= 1, got '0'"),
+        ("3 1.5", "got '1.5'"),
+    ],
+)
 def test_bad_arguments_are_named(new_lammps, args, message):
     lmp = new_lammps()
     lmp.commands_string(ATOMS)

@@ -27,9 +27,13 @@ from lammps_susp import lammps_build, run, scene_from_dict
 
 HERE = Path(__file__).resolve().parent
 BUILDS = lammps_build.find_builds("openmp")
-pytestmark = [pytest.mark.kokkos, pytest.mark.skipif(
-    not BUILDS, reason="no KOKKOS build of LAMMPS in the cache: lammps-susp build-lammps "
-                       "--kokkos openmp")]
+pytestmark = [
+    pytest.mark.kokkos,
+    pytest.mark.skipif(
+        not BUILDS,
+        reason="no KOKKOS build of LAMMPS in the cache: lammps-susp build-lammps --kokkos openmp",
+    ),
+]
 
 
 @pytest.fixture(scope="module")
@@ -38,9 +42,13 @@ def build():
 
 
 def _cases(build, what: str, out: Path) -> None:
-    proc = subprocess.run([sys.executable, str(HERE / "kokkos_cases.py"), str(build.folder),
-                           what, str(out)], capture_output=True, text=True, timeout=900,
-                          env={**__import__("os").environ, "OMP_PROC_BIND": "false"})
+    proc = subprocess.run(
+        [sys.executable, str(HERE / "kokkos_cases.py"), str(build.folder), what, str(out)],
+        capture_output=True,
+        text=True,
+        timeout=900,
+        env={**__import__("os").environ, "OMP_PROC_BIND": "false"},
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
 
 
@@ -62,9 +70,11 @@ def test_kk_styles_give_the_cpu_styles_fields(forces, config, mode):
     """Forces, number densities, pressures (p* of solids), solid fractions; with two bodies
     in contact also the global virial and the repulsion's energy; with the keyword transport
     also the transport velocity's force."""
-    keys = ["f", "n", "p", "solid_fraction"] + (["virial", "pe"] if config == "two_bodies"
-                                                else []) + (["transport"] if config ==
-                                                            "transport" else [])
+    keys = (
+        ["f", "n", "p", "solid_fraction"]
+        + (["virial", "pe"] if config == "two_bodies" else [])
+        + (["transport"] if config == "transport" else [])
+    )
     for key in keys:
         cpu, kk = forces[f"{config}/cpu/{key}"], forces[f"{config}/{mode}/{key}"]
         assert cpu.shape == kk.shape and np.abs(cpu).max() > 0.0, key
@@ -96,8 +106,9 @@ def test_short_runs_equal_their_cpu_runs(runs, scene):
         assert "sph/adami/transport" in arrays[f"{scene}/cpu/fixes"]
     for key in ("x", "v"):
         assert _rel(arrays[f"{scene}/cpu/{key}"], arrays[f"{scene}/kk1/{key}"]) < 1e-8, key
-    for raw in ("profile.lammps", "rheology.lammps") + (("bodies.lammps",) if "sphere" in scene
-                                                        else ()):
+    for raw in ("profile.lammps", "rheology.lammps") + (
+        ("bodies.lammps",) if "sphere" in scene else ()
+    ):
         a = _numbers(out / f"{scene}-cpu" / raw)
         b = _numbers(out / f"{scene}-kk1" / raw)
         assert a.shape == b.shape and a.size > 0, raw
@@ -110,7 +121,7 @@ def test_the_transport_velocity_moves_the_fluid_in_both_runs(runs):
     _, arrays = runs
     for mode in ("cpu", "kk1"):
         plain, moved = arrays[f"sphere/{mode}/x"], arrays[f"sphere-transport/{mode}/x"]
-        assert np.abs(moved - plain).max() > 1e-4 * 5e-4, mode    # 1e-4 dx
+        assert np.abs(moved - plain).max() > 1e-4 * 5e-4, mode  # 1e-4 dx
 
 
 def _numbers(path: Path) -> np.ndarray:
@@ -127,17 +138,29 @@ def _numbers(path: Path) -> np.ndarray:
 
 # ---------------------------------------------------------------- through the package
 
+
 @pytest.fixture(scope="module")
 def couette_kokkos(build, tmp_path_factory):
-    return run(EXAMPLES / "couette-startup.toml", tmp_path_factory.mktemp("kk-couette") / "out",
-               progress=False, kokkos=build.folder)
+    return run(
+        EXAMPLES / "couette-startup.toml",
+        tmp_path_factory.mktemp("kk-couette") / "out",
+        progress=False,
+        kokkos=build.folder,
+    )
 
 
 def test_a_kokkos_run_keeps_the_output_folder_contract(couette_kokkos, build):
     out = couette_kokkos.out
     names = {p.name for p in out.iterdir()}
-    assert {"input.lmp", "job.json", "summary.json", "profile.csv", "rheology.csv",
-            "particles.lammpstrj", "log.lammps"} <= names
+    assert {
+        "input.lmp",
+        "job.json",
+        "summary.json",
+        "profile.csv",
+        "rheology.csv",
+        "particles.lammpstrj",
+        "log.lammps",
+    } <= names
     summary = json.loads((out / "summary.json").read_text())
     assert summary["status"] == "ok" and summary["kokkos"]["backend"] == "openmp"
     assert summary["kokkos"]["build"] == str(build.folder)
@@ -149,8 +172,9 @@ def test_a_kokkos_run_keeps_the_output_folder_contract(couette_kokkos, build):
 
 
 def test_cli_runs_on_the_kokkos_build_and_says_so(tmp_path, build):
-    proc = run_cli("run", "-o", tmp_path / "out", "--kokkos", build.folder, "--no-progress",
-                   "--threads", "2")
+    proc = run_cli(
+        "run", "-o", tmp_path / "out", "--kokkos", build.folder, "--no-progress", "--threads", "2"
+    )
     assert proc.returncode == 0, proc.stderr
     assert "on KOKKOS openmp" in proc.stdout
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
@@ -158,8 +182,9 @@ def test_cli_runs_on_the_kokkos_build_and_says_so(tmp_path, build):
 
 
 def test_gpus_without_a_cuda_build_is_one_line(tmp_path, build):
-    proc = run_cli("run", "-o", tmp_path / "out", "--kokkos", build.folder, "--gpus", "1",
-                   "--no-progress")
+    proc = run_cli(
+        "run", "-o", tmp_path / "out", "--kokkos", build.folder, "--gpus", "1", "--no-progress"
+    )
     assert proc.returncode == 1
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and "--gpus needs a CUDA build" in lines[0]
@@ -195,8 +220,7 @@ def test_interrupted_kokkos_run_resumes(tmp_path, build):
     # back by --resume, which then writes them again
     progress = json.loads((part.out / "progress.json").read_text())
     (part.out / "summary.json").unlink()
-    resumed = run(scene_from_dict(data), part.out, progress=False, kokkos=build.folder,
-                  resume=True)
+    resumed = run(scene_from_dict(data), part.out, progress=False, kokkos=build.folder, resume=True)
     assert resumed.summary["status"] == "ok" and progress["step"] < resumed.summary["n_steps"]
     a = pd.read_csv(full.out / "profile.csv")
     b = pd.read_csv(resumed.out / "profile.csv")
@@ -209,22 +233,31 @@ def test_sigterm_stops_a_kokkos_run_at_the_next_output_step(tmp_path, build):
     of step s, in chunks of 2100 steps, ends the run at an output step soon after s with a
     restart file there."""
     scene = tmp_path / "scene.toml"
-    scene.write_text("[scene]\nname='kk-signal'\n[domain]\nlx=0.004\nly=0.004\nheight=0.01\n"
-                     "resolution=20\n[fluid]\ndensity=1000.0\nviscosity=0.1\n[walls]\n"
-                     "speed=0.01\n[run]\nend_time=300.0\noutput_interval=0.01\n"
-                     "restart_interval=100.0\n")
+    scene.write_text(
+        "[scene]\nname='kk-signal'\n[domain]\nlx=0.004\nly=0.004\nheight=0.01\n"
+        "resolution=20\n[fluid]\ndensity=1000.0\nviscosity=0.1\n[walls]\n"
+        "speed=0.01\n[run]\nend_time=300.0\noutput_interval=0.01\n"
+        "restart_interval=100.0\n"
+    )
     out = tmp_path / "out"
-    proc = subprocess.Popen(cli_command() + ["run", str(scene), "-o", str(out), "--kokkos",
-                                             str(build.folder), "--no-progress"],
-                            text=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc = subprocess.Popen(
+        cli_command()
+        + ["run", str(scene), "-o", str(out), "--kokkos", str(build.folder), "--no-progress"],
+        text=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
     deadline, seen = time.time() + 120, None
     while seen is None and time.time() < deadline and proc.poll() is None:
         try:
             rows = (out / "rheology.lammps").read_text().splitlines()
         except OSError:
             rows = []
-        steps = [int(r.split()[0]) for r in rows if r.strip() and not r.startswith("#")
-                 and len(r.split()) >= 3]
+        steps = [
+            int(r.split()[0])
+            for r in rows
+            if r.strip() and not r.startswith("#") and len(r.split()) >= 3
+        ]
         seen = next((st for st in steps if st > 42), None)
         time.sleep(0.005)
     assert seen is not None, proc.poll()
@@ -245,18 +278,35 @@ def test_two_ranks_give_one_rank_with_bodies(tmp_path, build):
     data = {
         "scene": {"name": "kk-ranks"},
         "domain": {"lx": 0.008, "ly": 0.004, "height": 0.005, "resolution": 10},
-        "fluid": {"density": 1000.0, "viscosity": 0.1, "sound_speed": 0.1,
-                  "initial_velocity": "couette"},
+        "fluid": {
+            "density": 1000.0,
+            "viscosity": 0.1,
+            "sound_speed": 0.1,
+            "initial_velocity": "couette",
+        },
         "walls": {"speed": 0.01},
-        "bodies": [{"shape": "sphere", "radius": 0.001, "center": [0.0038, 0.002, 0.0018]},
-                   {"shape": "spheroid", "a": 0.0012, "b": 0.0008, "theta": 1.0, "phi": 0.3,
-                    "center": [0.0072, 0.002, 0.0032]}],
+        "bodies": [
+            {"shape": "sphere", "radius": 0.001, "center": [0.0038, 0.002, 0.0018]},
+            {
+                "shape": "spheroid",
+                "a": 0.0012,
+                "b": 0.0008,
+                "theta": 1.0,
+                "phi": 0.3,
+                "center": [0.0072, 0.002, 0.0032],
+            },
+        ],
         "run": {"end_time": 0.01, "output_interval": 0.005},
     }
     frames = {}
     for np_ in (1, 2):
-        r = run(scene_from_dict(data), tmp_path / f"np{np_}", np=np_, progress=False,
-                kokkos=build.folder)
+        r = run(
+            scene_from_dict(data),
+            tmp_path / f"np{np_}",
+            np=np_,
+            progress=False,
+            kokkos=build.folder,
+        )
         assert r.summary["n_ranks"] == np_
         frames[np_] = pd.read_csv(tmp_path / f"np{np_}" / "bodies.csv")
     a, b = frames[1], frames[2]

@@ -13,12 +13,17 @@ from lammps_susp import lammps_build
 from lammps_susp.errors import SetupError
 
 
-@pytest.mark.parametrize("args,message", [
-    (["--kokkos", "openmp", "--arch", "HOPPER90"], "--arch is for --kokkos cuda"),
-    (["--kokkos", "cuda", "--arch", "hopper-90"], "--arch must be a Kokkos GPU architecture"),
-    (["--kokkos", "openmp", "--lammps-source", "/nonexistent/lammps"],
-     "LAMMPS source /nonexistent/lammps does not exist"),
-])
+@pytest.mark.parametrize(
+    "args,message",
+    [
+        (["--kokkos", "openmp", "--arch", "HOPPER90"], "--arch is for --kokkos cuda"),
+        (["--kokkos", "cuda", "--arch", "hopper-90"], "--arch must be a Kokkos GPU architecture"),
+        (
+            ["--kokkos", "openmp", "--lammps-source", "/nonexistent/lammps"],
+            "LAMMPS source /nonexistent/lammps does not exist",
+        ),
+    ],
+)
 def test_refusals_are_one_line(args, message):
     proc = run_cli("build-lammps", *args)
     assert proc.returncode == 1, proc.stderr
@@ -28,8 +33,15 @@ def test_refusals_are_one_line(args, message):
 
 def test_a_folder_that_is_not_lammps_is_named(tmp_path):
     (tmp_path / "src").mkdir()
-    proc = run_cli("build-lammps", "--kokkos", "openmp", "--lammps-source", tmp_path,
-                   "--kokkos-source", tmp_path)
+    proc = run_cli(
+        "build-lammps",
+        "--kokkos",
+        "openmp",
+        "--lammps-source",
+        tmp_path,
+        "--kokkos-source",
+        tmp_path,
+    )
     assert proc.returncode == 1
     assert "is not a LAMMPS source tree with the KOKKOS package" in proc.stderr
 
@@ -43,18 +55,26 @@ def test_pruning_keeps_the_needed_styles_and_what_they_include(tmp_path):
     k = tmp_path / "KOKKOS"
     k.mkdir()
     files = {
-        "kokkos.cpp": "", "kokkos.h": "",                              # the package's core
-        "fix_nve_kokkos.cpp": '#include "fix_nve_kokkos.h"\n', "fix_nve_kokkos.h": "",
+        "kokkos.cpp": "",
+        "kokkos.h": "",  # the package's core
+        "fix_nve_kokkos.cpp": '#include "fix_nve_kokkos.h"\n',
+        "fix_nve_kokkos.h": "",
         "pair_hybrid_kokkos.cpp": '#include "pair_lj_helper_kokkos.h"\n',
-        "pair_hybrid_kokkos.h": "", "pair_lj_helper_kokkos.h": "",      # included: kept
-        "pair_lj_cut_kokkos.cpp": "", "pair_lj_cut_kokkos.h": "",        # unused: removed
-        "angle_harmonic_kokkos.cpp": "", "npair_kokkos.cpp": "",
+        "pair_hybrid_kokkos.h": "",
+        "pair_lj_helper_kokkos.h": "",  # included: kept
+        "pair_lj_cut_kokkos.cpp": "",
+        "pair_lj_cut_kokkos.h": "",  # unused: removed
+        "angle_harmonic_kokkos.cpp": "",
+        "npair_kokkos.cpp": "",
     }
     for name, text in files.items():
         (k / name).write_text(text)
     removed = lammps_build.prune_kokkos_styles(k)
-    assert removed == ["angle_harmonic_kokkos.cpp", "pair_lj_cut_kokkos.cpp",
-                       "pair_lj_cut_kokkos.h"]
+    assert removed == [
+        "angle_harmonic_kokkos.cpp",
+        "pair_lj_cut_kokkos.cpp",
+        "pair_lj_cut_kokkos.h",
+    ]
     assert sorted(p.name for p in k.iterdir()) == sorted(set(files) - set(removed))
 
 
@@ -79,8 +99,9 @@ def _default_build():
 
 
 @pytest.mark.kokkos
-@pytest.mark.skipif(_default_build() is None,
-                    reason="no OpenMP KOKKOS build of the shared sources in the cache")
+@pytest.mark.skipif(
+    _default_build() is None, reason="no OpenMP KOKKOS build of the shared sources in the cache"
+)
 def test_the_same_inputs_find_the_same_build():
     cached = _default_build()
     start = time.perf_counter()

@@ -40,7 +40,8 @@ def test_stopped_run_exits_1_with_one_line(tmp_path):
     path.write_text(
         "[scene]\nname='fast'\n[domain]\nlx=0.004\nly=0.004\nheight=0.01\nresolution=20\n"
         "[fluid]\ndensity=1000.0\nviscosity=0.1\nsound_speed=0.018\n[walls]\nspeed=0.01\n"
-        "[run]\nend_time=0.2\noutput_interval=0.01\n")
+        "[run]\nend_time=0.2\noutput_interval=0.01\n"
+    )
     proc = run_cli("run", path, "-o", tmp_path / "out", "--no-progress")
     assert proc.returncode == 1
     lines = [line for line in proc.stderr.strip().splitlines() if "warning" not in line]

@@ -60,7 +60,9 @@ def test_body_force_limit_enters_eq_26():
     data["fluid"]["sound_speed"] = 30.0
     num = prepare(scene_from_dict(data)).numerics
     h = 1.7 * 5e-4
-    assert num.dt_limits["body force (sqrt(h/(16|g|)))"] == pytest.approx(math.sqrt(h / (16 * 9.81e4)))
+    assert num.dt_limits["body force (sqrt(h/(16|g|)))"] == pytest.approx(
+        math.sqrt(h / (16 * 9.81e4))
+    )
 
 
 def test_given_time_step_is_kept_up_to_rounding():
@@ -90,6 +92,9 @@ def test_particle_dump_interval_is_a_whole_number_of_outputs():
         data = modified("run.particles_interval", 0.004)
         if given:
             data["run"]["output_interval"] = 0.005
-        with pytest.raises(SceneError, match=r"^s.toml: \[run\] particles_interval = 0.004: "
-                                             r"shorter than the output interval, 0.005 s"):
+        with pytest.raises(
+            SceneError,
+            match=r"^s.toml: \[run\] particles_interval = 0.004: "
+            r"shorter than the output interval, 0.005 s",
+        ):
             prepare(scene_from_dict(data, source="s.toml"))

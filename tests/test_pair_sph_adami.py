@@ -31,8 +31,10 @@ def _cpu_has_avx2():
         text = Path("/proc/cpuinfo").read_text()
     except OSError:
         return False
-    flags = next((line.split(":", 1)[1].split() for line in text.splitlines()
-                  if line.startswith("flags")), [])
+    flags = next(
+        (line.split(":", 1)[1].split() for line in text.splitlines() if line.startswith("flags")),
+        [],
+    )
     return "avx2" in flags and "fma" in flags
 
 
@@ -78,8 +80,9 @@ def test_a_few_forces_by_hand(new_lammps, config, reference):
     wall = np.flatnonzero((types == sph_cases.SOLID) & (np.abs(z + 0.0005) < 1e-9))[0]
     for i in (bulk, near_wall, wall):
         assert np.linalg.norm(reference["f"][i]) > 0.0
-        np.testing.assert_allclose(fields["f"][i], reference["f"][i], rtol=1e-9,
-                                   atol=1e-12 * np.abs(reference["f"]).max())
+        np.testing.assert_allclose(
+            fields["f"][i], reference["f"][i], rtol=1e-9, atol=1e-12 * np.abs(reference["f"]).max()
+        )
 
 
 def test_solid_atoms_feel_the_reaction_of_the_fluid(new_lammps, config):
@@ -140,11 +143,11 @@ def _pair_virial(new_lammps, config, newton, threads, per_atom):
     if per_atom:
         lmp.command("compute sa all stress/atom NULL pair")
         lmp.command("compute w all reduce sum c_sa[1] c_sa[2] c_sa[3] c_sa[4] c_sa[5] c_sa[6]")
-        scale = -1.0    # stress/atom is minus the virial
+        scale = -1.0  # stress/atom is minus the virial
     else:
         lmp.command("compute w all pressure NULL pair")
         lo, hi = lmp.extract_box()[:2]
-        scale = float(np.prod(np.subtract(hi, lo)))    # pressure = W / V (si: nktv2p 1)
+        scale = float(np.prod(np.subtract(hi, lo)))  # pressure = W / V (si: nktv2p 1)
     lmp.command("thermo_style custom step " + " ".join(f"c_w[{k}]" for k in range(1, 7)))
     lmp.command("run 0 post no")
     return scale * np.array(lmp.numpy.extract_compute("w", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR))
@@ -165,8 +168,9 @@ def test_global_virial_equals_the_sum_of_the_pairs(new_lammps, config, newton, t
 
 @pytest.mark.parametrize("newton", ["on", "off"])
 @pytest.mark.parametrize("threads", [0, 2])
-def test_solid_fraction_on_the_steps_of_fix_pair_only_changes_nothing(new_lammps, config,
-                                                                       newton, threads):
+def test_solid_fraction_on_the_steps_of_fix_pair_only_changes_nothing(
+    new_lammps, config, newton, threads
+):
     """With fix pair's trigger (solid_fraction 1, as lammps-susp's input has it) the fluid
     atoms' solid fraction is computed on the fix's steps only (every 3rd here; the Adami sums
     then travel between ranks and periodic images without it): after 4 steps the fix holds the
@@ -175,19 +179,23 @@ def test_solid_fraction_on_the_steps_of_fix_pair_only_changes_nothing(new_lammps
     fields = []
     for trigger in (0, 1):
         lmp = new_lammps()
-        sph_cases.setup_lammps(lmp, config, newton, threads, fraction_trigger=trigger,
-                               fields_every=3)
+        sph_cases.setup_lammps(
+            lmp, config, newton, threads, fraction_trigger=trigger, fields_every=3
+        )
         lmp.command("run 4 post no")
         fields.append(sph_cases.lammps_fields(lmp))
     every_step, on_demand = fields
     for key in ("f", "n", "p", "solid_fraction"):
         assert _rel(on_demand[key], every_step[key]) < 1e-14, key
-    assert on_demand["solid_fraction"].max() > 0.9    # the walls' inside: values, not zeros
+    assert on_demand["solid_fraction"].max() > 0.9  # the walls' inside: values, not zeros
 
 
 @pytest.mark.parametrize("newton", ["on", "off"])
-@pytest.mark.parametrize("mu2", [sph_cases.PARAMS["mu2"], sph_cases.PARAMS["mu"]],
-                         ids=["two-viscosities", "one-viscosity"])
+@pytest.mark.parametrize(
+    "mu2",
+    [sph_cases.PARAMS["mu2"], sph_cases.PARAMS["mu"]],
+    ids=["two-viscosities", "one-viscosity"],
+)
 def test_simd_loops_give_the_scalar_loops_and_the_formulas(new_lammps, newton, mu2):
     """simd yes (AVX2 rows of fluid atoms, where the CPU has AVX2) against simd no, and both
     against the NumPy model; one viscosity takes the force loop's uniform-mu path."""
@@ -207,8 +215,13 @@ def test_simd_loops_give_the_scalar_loops_and_the_formulas(new_lammps, newton, m
 def test_regression_against_stored_reference(new_lammps):
     doc = yaml.safe_load((HERE / "regression" / "sph_adami.yaml").read_text())
     assert doc["pair_style"] == sph_cases.pair_style_command(), "parameters changed"
-    config = {"x": np.array(doc["x"]), "v": np.array(doc["v"]), "type": np.array(doc["type"]),
-              "box": np.array(doc["box"]), "periodic": tuple(doc["periodic"])}
+    config = {
+        "x": np.array(doc["x"]),
+        "v": np.array(doc["v"]),
+        "type": np.array(doc["type"]),
+        "box": np.array(doc["box"]),
+        "periodic": tuple(doc["periodic"]),
+    }
     fields = _compute(new_lammps, config)
     eps = doc["epsilon"]
     assert _rel(fields["n"], np.array(doc["number_density"])) < eps
@@ -227,10 +240,15 @@ def test_regression_of_rigid_omp_newton_off_and_contact_cases(new_lammps, case):
     ref = CASES["cases"][case]
     stored = CASES["configs"][ref["config"]]
     omega = stored["omega"]
-    config = {"x": np.array(stored["x"]), "v": np.array(stored["v"]),
-              "type": np.array(stored["type"]), "mol": np.array(stored["mol"]),
-              "box": np.array(stored["box"]), "periodic": tuple(stored["periodic"]),
-              "omega": tuple(omega) if isinstance(omega, list) else omega}
+    config = {
+        "x": np.array(stored["x"]),
+        "v": np.array(stored["v"]),
+        "type": np.array(stored["type"]),
+        "mol": np.array(stored["mol"]),
+        "box": np.array(stored["box"]),
+        "periodic": tuple(stored["periodic"]),
+        "omega": tuple(omega) if isinstance(omega, list) else omega,
+    }
     lmp = new_lammps()
     if ref["config"] == "two_bodies":
         sph_cases.setup_two_bodies(lmp, config, ref["newton"], ref["threads"])
@@ -275,17 +293,31 @@ def test_one_and_two_mpi_ranks_agree(tmp_path, newton, transport):
 BAD_ARGS = [
     ("fluid 1 solid 2 c 0.1 mu 0.1 cutoff 0.0034", "missing keyword rho0"),
     ("fluid 1 solid 2 rho0 -1 c 0.1 mu 0.1 cutoff 0.0034", "rho0 must be positive, got -1"),
-    ("fluid 1 solid 2 rho0 1000 c abc mu 0.1 cutoff 0.0034", "c must be a finite number, got 'abc'"),
+    (
+        "fluid 1 solid 2 rho0 1000 c abc mu 0.1 cutoff 0.0034",
+        "c must be a finite number, got 'abc'",
+    ),
     ("fluid 1 solid 2 rho0 1000 c 0.1 mu 0.1 cutoff 0.0034 p0 -2", "p0 must be >= 0, got -2"),
     ("fluid 1 solid 2 rho0 1000 c 0.1 mu 0.1 cutoff 0.0034 colour red", "unknown keyword 'colour'"),
-    ("fluid solid 2 rho0 1000 c 0.1 mu 0.1 cutoff 0.0034", "keyword fluid needs at least one atom type"),
+    (
+        "fluid solid 2 rho0 1000 c 0.1 mu 0.1 cutoff 0.0034",
+        "keyword fluid needs at least one atom type",
+    ),
     ("fluid 1 solid 2 rho0 1000 c 0.1 mu 0.1 cutoff", "keyword cutoff needs 1 value(s)"),
-    ("fluid 1 solid 2 rho0 1000 c 0.1 mu 0.1 cutoff 0.0034 gravity 0 0", "keyword gravity needs 3 value(s)"),
+    (
+        "fluid 1 solid 2 rho0 1000 c 0.1 mu 0.1 cutoff 0.0034 gravity 0 0",
+        "keyword gravity needs 3 value(s)",
+    ),
     ("fluid 1 solid 7 rho0 1000 c 0.1 mu 0.1 cutoff 0.0034", "solid type '7' out of range (1-2)"),
-    ("fluid 1 solid 1*2 rho0 1000 c 0.1 mu 0.1 cutoff 0.0034", "atom type 1 is listed as fluid and solid"),
+    (
+        "fluid 1 solid 1*2 rho0 1000 c 0.1 mu 0.1 cutoff 0.0034",
+        "atom type 1 is listed as fluid and solid",
+    ),
     ("fluid x solid 2 rho0 1000 c 0.1 mu 0.1 cutoff 0.0034", "fluid type 'x' is not an atom type"),
-    ("fluid 1 solid 2 rho0 1000 c 0.1 mu 0.1 cutoff 0.0034 transport -1",
-     "transport (the transport velocity's background pressure) must be >= 0, got -1"),
+    (
+        "fluid 1 solid 2 rho0 1000 c 0.1 mu 0.1 cutoff 0.0034 transport -1",
+        "transport (the transport velocity's background pressure) must be >= 0, got -1",
+    ),
 ]
 
 
@@ -309,16 +341,30 @@ def test_bad_arguments_name_the_style_and_the_argument(new_lammps, args, message
     assert "Pair style sph/adami" in text and message in text
 
 
-@pytest.mark.parametrize("setup,message", [
-    ("pair_style sph/adami fluid 1 rho0 1000 c 0.1 mu 0.1 cutoff 0.0034\npair_coeff * *\nrun 0",
-     "atom type 2 is neither fluid nor solid"),
-    ("pair_style sph/adami fluid 1 solid 2 rho0 1000 c 0.1 mu 0.1 cutoff 0.0034\n"
-     "pair_coeff 2 2 viscosity 0.1", "type 2, which is not a fluid type"),
-    ("pair_style sph/adami fluid 1 solid 2 rho0 1000 c 0.1 mu 0.1 cutoff 0.0034\n"
-     "pair_coeff 1 2 viscosity 0.1", "pair_coeff viscosity needs I = J"),
-    ("comm_modify vel no\npair_style sph/adami fluid 1 solid 2 rho0 1000 c 0.1 mu 0.1 "
-     "cutoff 0.0034\npair_coeff * *\nrun 0", "use comm_modify vel yes"),
-])
+@pytest.mark.parametrize(
+    "setup,message",
+    [
+        (
+            "pair_style sph/adami fluid 1 rho0 1000 c 0.1 mu 0.1 cutoff 0.0034\npair_coeff * *\nrun 0",
+            "atom type 2 is neither fluid nor solid",
+        ),
+        (
+            "pair_style sph/adami fluid 1 solid 2 rho0 1000 c 0.1 mu 0.1 cutoff 0.0034\n"
+            "pair_coeff 2 2 viscosity 0.1",
+            "type 2, which is not a fluid type",
+        ),
+        (
+            "pair_style sph/adami fluid 1 solid 2 rho0 1000 c 0.1 mu 0.1 cutoff 0.0034\n"
+            "pair_coeff 1 2 viscosity 0.1",
+            "pair_coeff viscosity needs I = J",
+        ),
+        (
+            "comm_modify vel no\npair_style sph/adami fluid 1 solid 2 rho0 1000 c 0.1 mu 0.1 "
+            "cutoff 0.0034\npair_coeff * *\nrun 0",
+            "use comm_modify vel yes",
+        ),
+    ],
+)
 def test_bad_setups_name_the_style(new_lammps, setup, message):
     lmp = new_lammps()
     _box(lmp)
@@ -352,8 +398,10 @@ def test_rigid_needs_molecule_ids(new_lammps):
     _box(lmp)
     lmp.command("create_atoms 1 single 0.005 0.005 0.005")
     with pytest.raises(Exception, match="rigid yes needs molecule IDs"):
-        lmp.commands_string("pair_style sph/adami fluid 1 solid 2 rho0 1000 c 0.1 mu 0.1 "
-                            "cutoff 0.0034 rigid yes\npair_coeff * *\nrun 0")
+        lmp.commands_string(
+            "pair_style sph/adami fluid 1 solid 2 rho0 1000 c 0.1 mu 0.1 "
+            "cutoff 0.0034 rigid yes\npair_coeff * *\nrun 0"
+        )
 
 
 # ---- the transport velocity (keyword transport p_b, fix sph/adami/transport)
@@ -404,25 +452,27 @@ timestep {dt}
         if fix:
             lmp.command("fix transport mobile sph/adami/transport")
         lmp.command("run 1 post no")
-        order = np.argsort(lmp.numpy.extract_atom("id")[:len(config["x"])])
+        order = np.argsort(lmp.numpy.extract_atom("id")[: len(config["x"])])
         n = len(config["x"])
         x = np.array(lmp.numpy.extract_atom("x")[:n][order])
         v = np.array(lmp.numpy.extract_atom("v")[:n][order])
         f = np.array(lmp.numpy.extract_atom("f")[:n][order])
         states[fix] = (x, np.where(fluid[:, None], v - 0.5 * dt * f / sph_cases.mass(), v))
     shift = states[True][0] - states[False][0]
-    expected = np.where(fluid[:, None], 0.5 * dt * dt * reference["transport"] / sph_cases.mass(),
-                        0.0)
+    expected = np.where(
+        fluid[:, None], 0.5 * dt * dt * reference["transport"] / sph_cases.mass(), 0.0
+    )
     assert np.abs(expected).max() > 0.0
     assert np.abs(shift - expected).max() < 1e-12 * np.abs(expected).max() + 1e-18
-    assert np.abs(states[True][1] - states[False][1]).max() < 1e-12 * np.abs(
-        states[False][1]).max()
+    assert np.abs(states[True][1] - states[False][1]).max() < 1e-12 * np.abs(states[False][1]).max()
 
 
 def test_transport_fix_needs_the_keyword(new_lammps, config):
     lmp = new_lammps()
     sph_cases.setup_lammps(lmp, config, run=False)
     lmp.command("fix transport all sph/adami/transport")
-    with pytest.raises(Exception, match="Fix sph/adami/transport needs the transport "
-                                        "velocity's background pressure"):
+    with pytest.raises(
+        Exception,
+        match="Fix sph/adami/transport needs the transport velocity's background pressure",
+    ):
         lmp.command("run 0 post no")

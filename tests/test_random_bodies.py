@@ -23,10 +23,17 @@ def scene(populations, seed=3, **extra):
     return scene_from_dict(data)
 
 
-SPHERES = {"shape": "sphere", "radius": {"distribution": "uniform", "min": 0.001, "max": 0.0015},
-           "volume_fraction": 0.05}
-SPHEROIDS = {"shape": "spheroid", "a": 0.002, "b": {"distribution": "normal", "mean": 0.001,
-                                                     "std": 0.0001}, "count": 3}
+SPHERES = {
+    "shape": "sphere",
+    "radius": {"distribution": "uniform", "min": 0.001, "max": 0.0015},
+    "volume_fraction": 0.05,
+}
+SPHEROIDS = {
+    "shape": "spheroid",
+    "a": 0.002,
+    "b": {"distribution": "normal", "mean": 0.001, "std": 0.0001},
+    "count": 3,
+}
 
 
 def test_placement_is_reproducible_and_seeded():
@@ -63,7 +70,7 @@ def test_no_body_closer_than_one_lattice_spacing():
         z = a.unwrapped[:, 2]
         assert z.min() - 0.5 * DX >= MIN_GAP * DX * (1 - 1e-9)
         assert geo.height - z.max() - 0.5 * DX >= MIN_GAP * DX * (1 - 1e-9)
-        for b in geo.bodies[i + 1:]:
+        for b in geo.bodies[i + 1 :]:
             assert _min_distance(a.unwrapped, b.unwrapped, lengths) - DX >= DX * (1 - 1e-9)
 
 
@@ -71,30 +78,65 @@ def test_fixed_orientation_and_listed_bodies_come_first():
     data = copy.deepcopy(BASE)
     data["domain"].update(lx=0.016, ly=0.016)
     data["bodies"] = [{"shape": "sphere", "radius": 0.0015, "center": [0.008, 0.008, 0.005]}]
-    data["random_bodies"] = [{"shape": "spheroid", "a": 0.0015, "b": 0.001, "count": 4,
-                              "orientation": "fixed", "theta": 0.0}]
+    data["random_bodies"] = [
+        {
+            "shape": "spheroid",
+            "a": 0.0015,
+            "b": 0.001,
+            "count": 4,
+            "orientation": "fixed",
+            "theta": 0.0,
+        }
+    ]
     bodies = prepare(scene_from_dict(data)).geometry.bodies
     assert bodies[0].body.center == (0.008, 0.008, 0.005) and len(bodies) == 5
     assert len({b.body.orientation for b in bodies[1:]}) == 1
 
 
-@pytest.mark.parametrize("population,message", [
-    ({"shape": "sphere", "radius": 0.001}, "give either count or volume_fraction"),
-    ({"shape": "sphere", "radius": 0.001, "count": 2, "volume_fraction": 0.1},
-     "give either count or volume_fraction"),
-    ({"shape": "sphere", "radius": 0.001, "volume_fraction": 0.6}, "must be below 0.5"),
-    ({"shape": "sphere", "radius": 0.001, "count": 0}, "count = 0: must be at least 1"),
-    ({"shape": "sphere", "radius": {"distribution": "uniform", "min": 0.002, "max": 0.001},
-      "count": 1}, "max = 0.001 must exceed min = 0.002"),
-    ({"shape": "sphere", "radius": {"distribution": "gamma", "mean": 0.002}, "count": 1},
-     "distribution = 'gamma': must be uniform or normal"),
-    ({"shape": "sphere", "radius": {"distribution": "normal", "mean": 0.001, "std": 0.0004},
-      "count": 1}, "leave mean - 3 std > 0"),
-    ({"shape": "sphere", "radius": {"distribution": "uniform", "min": 0.0002, "max": 0.001},
-      "count": 1}, "too thin to resolve: its thinnest axis (smallest drawn)"),
-    ({"shape": "sphere", "radius": 0.001, "count": 2, "theta": 1.0},
-     'theta needs orientation = "fixed"'),
-])
+@pytest.mark.parametrize(
+    "population,message",
+    [
+        ({"shape": "sphere", "radius": 0.001}, "give either count or volume_fraction"),
+        (
+            {"shape": "sphere", "radius": 0.001, "count": 2, "volume_fraction": 0.1},
+            "give either count or volume_fraction",
+        ),
+        ({"shape": "sphere", "radius": 0.001, "volume_fraction": 0.6}, "must be below 0.5"),
+        ({"shape": "sphere", "radius": 0.001, "count": 0}, "count = 0: must be at least 1"),
+        (
+            {
+                "shape": "sphere",
+                "radius": {"distribution": "uniform", "min": 0.002, "max": 0.001},
+                "count": 1,
+            },
+            "max = 0.001 must exceed min = 0.002",
+        ),
+        (
+            {"shape": "sphere", "radius": {"distribution": "gamma", "mean": 0.002}, "count": 1},
+            "distribution = 'gamma': must be uniform or normal",
+        ),
+        (
+            {
+                "shape": "sphere",
+                "radius": {"distribution": "normal", "mean": 0.001, "std": 0.0004},
+                "count": 1,
+            },
+            "leave mean - 3 std > 0",
+        ),
+        (
+            {
+                "shape": "sphere",
+                "radius": {"distribution": "uniform", "min": 0.0002, "max": 0.001},
+                "count": 1,
+            },
+            "too thin to resolve: its thinnest axis (smallest drawn)",
+        ),
+        (
+            {"shape": "sphere", "radius": 0.001, "count": 2, "theta": 1.0},
+            'theta needs orientation = "fixed"',
+        ),
+    ],
+)
 def test_bad_populations(population, message):
     with pytest.raises(SceneError) as info:
         scene([population])
@@ -110,4 +152,6 @@ def test_too_many_bodies_are_refused():
 def test_a_random_suspension_runs(tmp_path):
     result = run(scene([SPHEROIDS]), tmp_path / "out", progress=False)
     assert [b["index"] for b in result.summary["bodies"]] == [1, 2, 3]
-    assert (tmp_path / "out" / "bodies.csv").read_text().count("\n") == 1 + 3 * result.summary["n_outputs"]
+    assert (tmp_path / "out" / "bodies.csv").read_text().count("\n") == 1 + 3 * result.summary[
+        "n_outputs"
+    ]

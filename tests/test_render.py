@@ -25,16 +25,25 @@ def _two_bodies():
     data["domain"].update(lx=0.008, ly=0.008)
     data["bodies"] = [
         {"shape": "sphere", "radius": 0.0012, "center": [0.0003, 0.004, 0.005]},
-        {"shape": "spheroid", "a": 0.0015, "b": 0.001, "center": [0.0045, 0.004, 0.005],
-         "theta": 1.0, "phi": 0.3, "density": 2000.0},
+        {
+            "shape": "spheroid",
+            "a": 0.0015,
+            "b": 0.001,
+            "center": [0.0045, 0.004, 0.005],
+            "theta": 1.0,
+            "phi": 0.3,
+            "density": 2000.0,
+        },
     ]
     data["contact"] = {"walls": True}
     return scene_from_dict(data, source="two-bodies")
 
 
-SCENES = {"couette-startup": lambda: EXAMPLES / "couette-startup.toml",
-          "poiseuille-startup": lambda: EXAMPLES / "poiseuille-startup.toml",
-          "two-bodies": _two_bodies}
+SCENES = {
+    "couette-startup": lambda: EXAMPLES / "couette-startup.toml",
+    "poiseuille-startup": lambda: EXAMPLES / "poiseuille-startup.toml",
+    "two-bodies": _two_bodies,
+}
 
 
 @pytest.mark.parametrize("name", sorted(SCENES))
@@ -48,8 +57,7 @@ def test_golden_input(name):
 
 def test_single_phase_input_has_only_what_it_needs():
     text = render_input(prepare(scene_from_dict(BASE)))
-    for absent in ("molecule", "rigid", "repulsion", "atom_style      bond", "gravity",
-                   "hybrid"):
+    for absent in ("molecule", "rigid", "repulsion", "atom_style      bond", "gravity", "hybrid"):
         assert absent not in text
     assert "velocity        wall_top set 0.01 0.0 0.0 units box" in text
     assert "fix             wall_motion wall nve/noforce" in text
@@ -67,15 +75,24 @@ def test_walls_at_rest_get_no_motion_fix_and_body_force_is_passed_twice():
 def test_input_without_run_section():
     plan = prepare(scene_from_dict(BASE))
     full, head = render_input(plan), render_input(plan, include_run=False)
-    assert full.startswith(head) and "\nrun " not in head and full.rstrip().endswith(
-        f"run             {plan.numerics.n_steps}")
+    assert (
+        full.startswith(head)
+        and "\nrun " not in head
+        and full.rstrip().endswith(f"run             {plan.numerics.n_steps}")
+    )
 
 
 def test_rendered_input_runs_unchanged_with_lmp(tmp_path, clean_env):
     data = modified("run.end_time", 0.01)
     (tmp_path / "in.lmp").write_text(render_input(prepare(scene_from_dict(data))))
-    proc = subprocess.run([lmp_executable(), "-in", "in.lmp", "-nocite"], cwd=tmp_path,
-                          env=clean_env, capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [lmp_executable(), "-in", "in.lmp", "-nocite"],
+        cwd=tmp_path,
+        env=clean_env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
     assert (tmp_path / "particles.lammpstrj").stat().st_size > 0
     assert (tmp_path / "profile.lammps").stat().st_size > 0

@@ -91,8 +91,7 @@ def test_the_page_is_self_contained(report):
     assert not page.all("script") and not page.all("link")
     assert not re.search(r"(src|href)=\"(https?:)?//", text)  # nothing from the network
     images = page.all("img")
-    assert len(images) >= 6 and all(i["src"].startswith("data:image/png;base64,")
-                                    for i in images)
+    assert len(images) >= 6 and all(i["src"].startswith("data:image/png;base64,") for i in images)
     ids = {a["id"] for _, a in page.tags if "id" in a}
     for a in page.all("a"):
         href = a["href"]
@@ -170,17 +169,31 @@ window.addEventListener("load", () => {
 
 
 def chromium() -> str:
-    for name in (os.environ.get("CHROMIUM"), "chromium", "chromium-browser", "google-chrome",
-                 "chrome"):
+    for name in (
+        os.environ.get("CHROMIUM"),
+        "chromium",
+        "chromium-browser",
+        "google-chrome",
+        "chrome",
+    ):
         if name and shutil.which(name):
             return shutil.which(name)
     pytest.skip("no headless browser (chromium): apt-get install chromium")
 
 
 def browse(page: Path, *args: str, timeout: int = 90) -> subprocess.CompletedProcess:
-    cmd = [chromium(), "--headless", "--disable-gpu", "--no-sandbox", "--hide-scrollbars",
-           "--no-first-run", "--disable-extensions", f"--user-data-dir={page.parent / '.chromium'}",
-           *args, page.resolve().as_uri()]
+    cmd = [
+        chromium(),
+        "--headless",
+        "--disable-gpu",
+        "--no-sandbox",
+        "--hide-scrollbars",
+        "--no-first-run",
+        "--disable-extensions",
+        f"--user-data-dir={page.parent / '.chromium'}",
+        *args,
+        page.resolve().as_uri(),
+    ]
     return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
 
 
@@ -203,8 +216,9 @@ def probe(page: Path) -> dict:
 def broken(result: dict, folder: Path) -> list[str]:
     """Images that did not decode, links to files that are not there, anchors without
     their target."""
-    bad = [f"image {alt}" for alt, complete, width, _ in result["images"]
-           if not complete or width == 0]
+    bad = [
+        f"image {alt}" for alt, complete, width, _ in result["images"] if not complete or width == 0
+    ]
     for href in result["links"]:
         url = urlparse(href)
         if url.scheme == "file" and not url.fragment and not Path(unquote(url.path)).is_file():
@@ -230,8 +244,12 @@ def test_the_page_renders_in_a_browser(report):
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
     shot = ARTIFACTS / "report.png"
     shot.unlink(missing_ok=True)
-    proc = browse(report / REPORT, f"--screenshot={shot}", "--window-size=1280,2400",
-                  "--virtual-time-budget=10000")
+    proc = browse(
+        report / REPORT,
+        f"--screenshot={shot}",
+        "--window-size=1280,2400",
+        "--virtual-time-budget=10000",
+    )
     assert proc.returncode == 0 and shot.is_file(), proc.stderr[-2000:]
     with Image.open(shot) as image:
         assert image.size == (1280, 2400)
@@ -242,8 +260,9 @@ def test_the_page_renders_in_a_browser(report):
 def test_the_browser_check_finds_a_broken_image_and_link(report, tmp_path):
     """The check above can fail: a damaged figure and a link to a missing file are found."""
     page = (report / REPORT).read_text()
-    damaged = re.sub(r'src="data:image/png;base64,[^"]{200}', 'src="data:image/png;base64,AAAA',
-                     page, count=1)
+    damaged = re.sub(
+        r'src="data:image/png;base64,[^"]{200}', 'src="data:image/png;base64,AAAA', page, count=1
+    )
     assert damaged != page
     damaged = damaged.replace('<a href="profile.csv">', '<a href="missing.csv">', 1)
     bad_page = report / "report-damaged.html"

@@ -81,17 +81,22 @@ def test_zero_within_one_body_and_beyond_the_cutoff(new_lammps):
     assert np.linalg.norm(f[1]) > 0.0 and abs(pe) < 1e-3 * F0
 
 
-@pytest.mark.parametrize("coeff,message", [
-    ("1 1 -1 4000 5e-4 1.75e-3", "F0 must be positive, got -1"),
-    ("1 1 2e-7 0 5e-4 1.75e-3", "tau must be positive, got 0"),
-    ("1 1 2e-7 4000 5e-4 4e-4", "rc = 0.0004 must exceed d0 + s_min"),
-    ("1 1 2e-7 4000 5e-4", "pair_coeff needs I J F0 tau d0 rc"),
-    ("1 1 2e-7 x 5e-4 1e-3", "tau must be a finite number, got 'x'"),
-])
+@pytest.mark.parametrize(
+    "coeff,message",
+    [
+        ("1 1 -1 4000 5e-4 1.75e-3", "F0 must be positive, got -1"),
+        ("1 1 2e-7 0 5e-4 1.75e-3", "tau must be positive, got 0"),
+        ("1 1 2e-7 4000 5e-4 4e-4", "rc = 0.0004 must exceed d0 + s_min"),
+        ("1 1 2e-7 4000 5e-4", "pair_coeff needs I J F0 tau d0 rc"),
+        ("1 1 2e-7 x 5e-4 1e-3", "tau must be a finite number, got 'x'"),
+    ],
+)
 def test_bad_coefficients_name_the_style(new_lammps, coeff, message):
     lmp = new_lammps()
-    lmp.commands_string("units si\natom_style bond\nregion box block 0 1 0 1 0 1\n"
-                        "create_box 1 box\npair_style repulsion/exp\n")
+    lmp.commands_string(
+        "units si\natom_style bond\nregion box block 0 1 0 1 0 1\n"
+        "create_box 1 box\npair_style repulsion/exp\n"
+    )
     with pytest.raises(Exception) as info:
         lmp.command(f"pair_coeff {coeff}")
     assert "Pair style repulsion/exp" in str(info.value) and message in str(info.value)
@@ -100,9 +105,11 @@ def test_bad_coefficients_name_the_style(new_lammps, coeff, message):
 def test_needs_molecule_ids(new_lammps):
     lmp = new_lammps()
     with pytest.raises(Exception, match="needs molecule IDs"):
-        lmp.commands_string("units si\natom_style atomic\nregion box block 0 1 0 1 0 1\n"
-                            "create_box 1 box\nmass 1 1\ncreate_atoms 1 single 0.5 0.5 0.5\n"
-                            f"pair_style repulsion/exp\npair_coeff 1 1 {F0} {TAU} {D0} {RC}\nrun 0")
+        lmp.commands_string(
+            "units si\natom_style atomic\nregion box block 0 1 0 1 0 1\n"
+            "create_box 1 box\nmass 1 1\ncreate_atoms 1 single 0.5 0.5 0.5\n"
+            f"pair_style repulsion/exp\npair_coeff 1 1 {F0} {TAU} {D0} {RC}\nrun 0"
+        )
 
 
 def many_particles(new_lammps, threads, newton):
@@ -129,7 +136,7 @@ mass 1 1e-6
     lmp.create_atoms(n, list(range(1, n + 1)), [1] * n, x.ravel().tolist())
     lmp.commands_list([f"set atom {k + 1} mol {k % 40 + 1}" for k in range(n)])
     lmp.commands_string(f"""
-pair_style repulsion/exp{'/omp' if threads else ''}
+pair_style repulsion/exp{"/omp" if threads else ""}
 pair_coeff 1 1 {F0} {TAU} {D0} {RC}
 thermo_style custom step pe
 thermo_modify norm no

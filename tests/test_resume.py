@@ -28,12 +28,19 @@ def with_bodies():
     data["domain"].update(lx=0.008, ly=0.008)
     data["fluid"]["initial_velocity"] = "couette"
     # particle dump every 2nd output, restarts every 3rd: some restarts fall between frames
-    data["run"].update(end_time=0.06, output_interval=0.002, restart_interval=0.006,
-                       particles_interval=0.004)
+    data["run"].update(
+        end_time=0.06, output_interval=0.002, restart_interval=0.006, particles_interval=0.004
+    )
     data["bodies"] = [
         {"shape": "sphere", "radius": 0.0012, "center": [0.0003, 0.004, 0.0035]},
-        {"shape": "spheroid", "a": 0.0015, "b": 0.001, "center": [0.0045, 0.004, 0.0065],
-         "theta": 1.0, "phi": 0.3},
+        {
+            "shape": "spheroid",
+            "a": 0.0015,
+            "b": 0.001,
+            "center": [0.0045, 0.004, 0.0065],
+            "theta": 1.0,
+            "phi": 0.3,
+        },
     ]
     return data
 
@@ -45,9 +52,15 @@ def start_and_kill(data, out, after_step):
     outputs.prepare_folder(out, False)
     (out / outputs.INPUT).write_text(render_input(plan))
     (out / outputs.RESUME_INPUT).write_text(render_input(plan, resume=True))
-    outputs.write_json(out / outputs.JOB, {**job_description(plan), "warnings": [],
-                                           "monitors": monitors(plan),
-                                           "restart_every": plan.numerics.restart_every})
+    outputs.write_json(
+        out / outputs.JOB,
+        {
+            **job_description(plan),
+            "warnings": [],
+            "monitors": monitors(plan),
+            "restart_every": plan.numerics.restart_every,
+        },
+    )
     proc = subprocess.Popen([*_env.python_module_command("lammps_susp.driver"), str(out)])
     progress = out / outputs.PROGRESS
     deadline = time.time() + 120
@@ -77,8 +90,13 @@ def test_killed_run_resumes_to_the_uninterrupted_result(tmp_path, case):
         a = pd.read_csv(reference.out / name)
         b = pd.read_csv(out / name)
         assert a.shape == b.shape, name
-        key = ["time", "body"] if name == "bodies.csv" else ["time", "z"] if "profile" in name \
+        key = (
+            ["time", "body"]
+            if name == "bodies.csv"
+            else ["time", "z"]
+            if "profile" in name
             else ["time"]
+        )
         assert not b.duplicated(key).any(), name
         np.testing.assert_array_equal(a[key].to_numpy(), b[key].to_numpy())
         # the restarts sit at the same steps in both runs: the same trajectory, to round-off
@@ -104,15 +122,14 @@ def test_resume_refuses_what_it_cannot_continue(tmp_path):
     scene = scene_from_dict(CHANNEL)
     with pytest.raises(OutputExistsError, match="holds no run to resume"):
         run(scene, tmp_path / "empty", progress=False, resume=True)
-    done = run(scene_from_dict(modified("run.end_time", 0.01)), tmp_path / "done",
-               progress=False)
-    (done.out / outputs.PROGRESS).write_text(json.dumps({"step": 1, "restart": "x",
-                                                         "wall_time_s": 0}))
+    done = run(scene_from_dict(modified("run.end_time", 0.01)), tmp_path / "done", progress=False)
+    (done.out / outputs.PROGRESS).write_text(
+        json.dumps({"step": 1, "restart": "x", "wall_time_s": 0})
+    )
     with pytest.raises(SceneError, match="the scene differs"):
         run(scene, done.out, progress=False, resume=True)
     with pytest.raises(OutputExistsError, match="is complete: nothing to resume"):
-        run(scene_from_dict(modified("run.end_time", 0.01)), done.out, progress=False,
-            resume=True)
+        run(scene_from_dict(modified("run.end_time", 0.01)), done.out, progress=False, resume=True)
 
 
 def test_cli_resume_needs_the_folder(tmp_path):
@@ -128,14 +145,18 @@ def test_ctrl_c_saves_the_state_and_resume_finishes_the_run(tmp_path):
     path.write_text(
         "[scene]\nname='t'\n[domain]\nlx=0.004\nly=0.004\nheight=0.01\nresolution=20\n"
         "[fluid]\ndensity=1000.0\nviscosity=0.1\n[walls]\nspeed=0.01\n"
-        "[run]\nend_time=0.6\noutput_interval=0.01\nrestart_interval=0.3\n")
+        "[run]\nend_time=0.6\noutput_interval=0.01\nrestart_interval=0.3\n"
+    )
     out = tmp_path / "out"
     # the child starts with SIGINT's default action, as in a terminal: a test session started
     # in the background (e.g. `.ci/run &`) ignores SIGINT, children inherit that, and Python
     # then leaves it ignored (no KeyboardInterrupt)
-    proc = subprocess.Popen(cli_command() + ["run", str(path), "-o", str(out), "--no-progress"],
-                            stderr=subprocess.PIPE, text=True,
-                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    proc = subprocess.Popen(
+        cli_command() + ["run", str(path), "-o", str(out), "--no-progress"],
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     deadline = time.time() + 60
     while time.time() < deadline and not (out / "profile.lammps").exists():
         time.sleep(0.05)

@@ -12,8 +12,18 @@ from test_scene import modified
 
 SMALL = modified("run.end_time", 0.05)  # resolution 20, 8 x 8 sites across: 1792 particles
 
-SUMMARY_KEYS = {"scene", "n_particles", "n_steps", "dt", "end_time", "wall_time_s",
-                "atom_steps_per_s", "n_ranks", "lammps_version", "status"}
+SUMMARY_KEYS = {
+    "scene",
+    "n_particles",
+    "n_steps",
+    "dt",
+    "end_time",
+    "wall_time_s",
+    "atom_steps_per_s",
+    "n_ranks",
+    "lammps_version",
+    "status",
+}
 
 
 @pytest.fixture(scope="module")
@@ -22,8 +32,14 @@ def serial(tmp_path_factory):
 
 
 def test_output_files_exist(serial):
-    for name in ("input.lmp", "log.lammps", "particles.lammpstrj", "profile.csv",
-                 "rheology.csv", "summary.json"):
+    for name in (
+        "input.lmp",
+        "log.lammps",
+        "particles.lammpstrj",
+        "profile.csv",
+        "rheology.csv",
+        "summary.json",
+    ):
         assert (serial.out / name).stat().st_size > 0, name
 
 
@@ -31,8 +47,7 @@ def test_summary_contract(serial):
     s = json.loads((serial.out / "summary.json").read_text())
     assert SUMMARY_KEYS <= set(s)
     assert s["status"] == "ok" and s["n_ranks"] == 1
-    assert s["n_particles"] == {"total": 1792, "fluid": 1280, "wall_bottom": 256,
-                                "wall_top": 256}
+    assert s["n_particles"] == {"total": 1792, "fluid": 1280, "wall_bottom": 256, "wall_top": 256}
     assert s["n_steps"] * s["dt"] == pytest.approx(s["end_time"]) and s["end_time"] >= 0.05
     assert s["atom_steps_per_s"] == pytest.approx(1792 * s["n_steps"] / s["wall_time_s"])
     assert s["lammps_version"] == "20250722"
@@ -80,8 +95,9 @@ def test_overwrite_replaces_results(tmp_path):
     out = tmp_path / "out"
     run(scene_from_dict(modified("run.end_time", 0.005)), out, progress=False)
     (out / "notes.txt").write_text("mine")
-    result = run(scene_from_dict(modified("run.end_time", 0.01)), out, overwrite=True,
-                 progress=False)
+    result = run(
+        scene_from_dict(modified("run.end_time", 0.01)), out, overwrite=True, progress=False
+    )
     assert result.summary["end_time"] >= 0.01
     assert (out / "notes.txt").read_text() == "mine"
 
@@ -137,7 +153,9 @@ def test_cli_bad_arguments_one_line(tmp_path):
 def test_cli_render_prints_the_input():
     proc = run_cli("render")
     assert proc.returncode == 0
-    assert "pair_style      sph/adami" in proc.stdout and proc.stdout.rstrip().endswith("run             700")
+    assert "pair_style      sph/adami" in proc.stdout and proc.stdout.rstrip().endswith(
+        "run             700"
+    )
 
 
 def test_cli_info():

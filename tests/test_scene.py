@@ -140,12 +140,17 @@ def test_missing_and_malformed_files(tmp_path):
         load_scene(bad)
 
 
-@pytest.mark.parametrize("text,message", [
-    ("[scene]\nname='x'\n[domain]\nlx=0.004\nly=0.004\nheight=-0.01\nresolution=20\n"
-     "[fluid]\ndensity=1000.0\nviscosity=0.1\n[run]\nend_time=0.1\n",
-     "[domain] height = -0.01: must be positive"),
-    ("[scene]\nname='x'\n", "missing table [domain]"),
-])
+@pytest.mark.parametrize(
+    "text,message",
+    [
+        (
+            "[scene]\nname='x'\n[domain]\nlx=0.004\nly=0.004\nheight=-0.01\nresolution=20\n"
+            "[fluid]\ndensity=1000.0\nviscosity=0.1\n[run]\nend_time=0.1\n",
+            "[domain] height = -0.01: must be positive",
+        ),
+        ("[scene]\nname='x'\n", "missing table [domain]"),
+    ],
+)
 def test_cli_prints_one_line_and_exits_2(tmp_path, text, message):
     path = tmp_path / "scene.toml"
     path.write_text(text)

@@ -72,8 +72,10 @@ def test_jeffery_columns_of_a_spheroid_run(tmp_path):
 def test_bad_resolutions_are_refused(tmp_path):
     path = tmp_path / "scene.toml"
     path.write_text(SCENE)
-    for value, message in (("10,x", "comma-separated whole numbers"),
-                           ("5", "resolution = 5: must be at least 7")):
+    for value, message in (
+        ("10,x", "comma-separated whole numbers"),
+        ("5", "resolution = 5: must be at least 7"),
+    ):
         proc = run_cli("study", path, "--resolutions", value, "-o", tmp_path / "s")
         assert proc.returncode == 2 and message in proc.stderr, proc.stderr
     assert not (tmp_path / "s").exists()
@@ -140,8 +142,11 @@ def test_box_scale_keeps_the_body_the_lattice_and_the_shear_rate(tmp_path):
     scaled = at_box_scale(base, 1.25)
     plan1 = prepare(scaled)
     dx = base.domain.spacing
-    assert [round(x / dx) for x in (scaled.domain.lx, scaled.domain.ly,
-                                    scaled.domain.height)] == [50, 40, 38]
+    assert [round(x / dx) for x in (scaled.domain.lx, scaled.domain.ly, scaled.domain.height)] == [
+        50,
+        40,
+        38,
+    ]
     assert scaled.domain.spacing == pytest.approx(dx, rel=1e-12)
     assert 2 * scaled.walls.top[0] / scaled.domain.height == pytest.approx(2.0, rel=1e-12)
     assert plan1.numerics.sound_speed == plan0.numerics.sound_speed
@@ -149,8 +154,9 @@ def test_box_scale_keeps_the_body_the_lattice_and_the_shear_rate(tmp_path):
     b0, b1 = plan0.geometry.bodies[0], plan1.geometry.bodies[0]
     assert b1.n_particles == b0.n_particles == 180
     centre = np.array([scaled.domain.lx / 2, scaled.domain.ly / 2, scaled.domain.height / 2])
-    np.testing.assert_allclose(b1.center_of_mass - centre, b0.center_of_mass
-                               - np.array([0.010, 0.008, 0.0075]), atol=1e-12)
+    np.testing.assert_allclose(
+        b1.center_of_mass - centre, b0.center_of_mass - np.array([0.010, 0.008, 0.0075]), atol=1e-12
+    )
     assert scene_from_dict(scaled.data).name == "spheroid-box-box1.25"
 
 
@@ -174,10 +180,14 @@ def test_a_study_needs_one_axis(tmp_path):
     """No axis, or a box-size study at two resolutions: one line each, nothing run."""
     path = tmp_path / "scene.toml"
     path.write_text(SPHEROID)
-    for args, message in (([], "study needs --resolutions or --box-scales"),
-                          (["--resolutions", "20,30", "--box-scales", "1,1.5"],
-                           "a box-size study runs at one resolution"),
-                          (["--box-scales", "1,-2"], "comma-separated positive numbers")):
+    for args, message in (
+        ([], "study needs --resolutions or --box-scales"),
+        (
+            ["--resolutions", "20,30", "--box-scales", "1,1.5"],
+            "a box-size study runs at one resolution",
+        ),
+        (["--box-scales", "1,-2"], "comma-separated positive numbers"),
+    ):
         proc = run_cli("study", path, *args, "-o", tmp_path / "s")
         assert proc.returncode == 2 and message in proc.stderr, proc.stderr
     assert not (tmp_path / "s").exists()

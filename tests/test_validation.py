@@ -27,14 +27,26 @@ def _profiles(result):
 
 _KOKKOS = lammps_build.find_builds("openmp")
 #: every validation on the CPU styles and on the /kk styles of a KOKKOS build (tests/test_kokkos.py)
-BACKENDS = ["cpu", pytest.param("kokkos", marks=[pytest.mark.kokkos, pytest.mark.skipif(
-    not _KOKKOS, reason="no KOKKOS build of LAMMPS: lammps-susp build-lammps --kokkos openmp")])]
+BACKENDS = [
+    "cpu",
+    pytest.param(
+        "kokkos",
+        marks=[
+            pytest.mark.kokkos,
+            pytest.mark.skipif(
+                not _KOKKOS,
+                reason="no KOKKOS build of LAMMPS: lammps-susp build-lammps --kokkos openmp",
+            ),
+        ],
+    ),
+]
 
 
 def _run(example: str, backend: str, tmp_path_factory):
     kokkos = _KOKKOS[0].folder if backend == "kokkos" else False
-    return run(EXAMPLES / example, tmp_path_factory.mktemp(backend) / "out", progress=False,
-               kokkos=kokkos)
+    return run(
+        EXAMPLES / example, tmp_path_factory.mktemp(backend) / "out", progress=False, kokkos=kokkos
+    )
 
 
 @pytest.fixture(scope="module", params=BACKENDS)
@@ -89,8 +101,13 @@ def test_single_phase_relative_viscosity_is_one(couette):
     effective viscosity / mu within 1 % of 1 (seen: 0.9968, the discrete viscous operator's
     0.3 % deficit that docs/validation.md reports), the same on both walls."""
     df = pd.read_csv(couette.out / "rheology.csv")
-    assert list(df.columns) == ["time", "shear_stress_top", "shear_stress_bottom",
-                                "effective_viscosity", "relative_viscosity"]
+    assert list(df.columns) == [
+        "time",
+        "shear_stress_top",
+        "shear_stress_bottom",
+        "effective_viscosity",
+        "relative_viscosity",
+    ]
     steady = df[df.time >= 0.8 - 1e-9]
     assert len(steady) >= 4
     assert np.all(np.abs(steady.relative_viscosity - 1.0) <= 0.01)

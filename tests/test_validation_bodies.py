@@ -60,8 +60,9 @@ def _settling(tmp_path, density, name):
     data["body_force"] = {"acceleration": [0.0, 0.0, -0.1]}
     data["run"] = {"end_time": 0.1, "output_interval": 0.01}
     centre = np.array([0.004, 0.004, 0.005])
-    data["bodies"] = [{"shape": "sphere", "radius": 3 * DX, "center": centre.tolist(),
-                       "density": density}]
+    data["bodies"] = [
+        {"shape": "sphere", "radius": 3 * DX, "center": centre.tolist(), "density": density}
+    ]
     result = run(scene_from_dict(data), tmp_path / name, np=2, progress=False)
     traj = analysis.body_trajectory(result.out, 1)
     u = analysis.particles(result.out)
@@ -70,12 +71,18 @@ def _settling(tmp_path, density, name):
     last, velocity = last_ts.positions.copy(), last_ts.velocities.copy()
     d = first[:, :2] - centre[:2]
     d -= 0.008 * np.round(d / 0.008)
-    beside = ((u.atoms.types == "1") & (np.abs(first[:, 2] - centre[2]) < 0.6 * DX)
-              & (np.hypot(d[:, 0], d[:, 1]) > 6 * DX))
+    beside = (
+        (u.atoms.types == "1")
+        & (np.abs(first[:, 2] - centre[2]) < 0.6 * DX)
+        & (np.hypot(d[:, 0], d[:, 1]) > 6 * DX)
+    )
     fluid_dz = np.mean(last[beside, 2] - first[beside, 2])
     fluid_vz = np.mean(velocity[beside, 2])
-    return (traj.z.iloc[-1] - traj.z.iloc[0] - fluid_dz, traj.vz.iloc[-1] - fluid_vz,
-            result.summary["bodies"][0])
+    return (
+        traj.z.iloc[-1] - traj.z.iloc[0] - fluid_dz,
+        traj.vz.iloc[-1] - fluid_vz,
+        result.summary["bodies"][0],
+    )
 
 
 def test_heavy_body_settles_and_neutral_body_stays(tmp_path):
@@ -91,7 +98,8 @@ def test_heavy_body_settles_and_neutral_body_stays(tmp_path):
     radius = (3.0 * info["volume"] / (4.0 * math.pi)) ** (1.0 / 3.0)
     stokes = 2 * 1000.0 * 0.1 * radius**2 / (9 * 0.1)
     assert 0.4 * stokes < -heavy_vz < 1.2 * stokes, (
-        f"settling speed {-heavy_vz:.3e} m/s relative to the fluid, Stokes {stokes:.3e}")
+        f"settling speed {-heavy_vz:.3e} m/s relative to the fluid, Stokes {stokes:.3e}"
+    )
     assert heavy_dz < 0.0
     neutral_dz, _, _ = _settling(tmp_path, 1000.0, "neutral")
     # displacement, not the final velocity: sound waves (period 2H/c = 0.02 s) still rock
@@ -112,8 +120,9 @@ def spheroid_scene(lx_dx, ly_dx, end_time, sound_speed=None, dt=None):
     data = copy.deepcopy(BASE)
     data["domain"].update(lx=lx_dx * DX, ly=ly_dx * DX, height=h, resolution=30)
     c = sound_speed or 0.15
-    data["fluid"].update(viscosity=0.0267, initial_velocity="couette",
-                         background_pressure=0.01 * 1000.0 * c**2)
+    data["fluid"].update(
+        viscosity=0.0267, initial_velocity="couette", background_pressure=0.01 * 1000.0 * c**2
+    )
     if sound_speed:
         data["fluid"]["sound_speed"] = sound_speed
     data["walls"] = {"speed": SHEAR * h / 2}
@@ -121,9 +130,16 @@ def spheroid_scene(lx_dx, ly_dx, end_time, sound_speed=None, dt=None):
     data["run"] = {"end_time": end_time, "output_interval": 0.02, "particles_interval": end_time}
     if dt:
         data["run"]["dt"] = dt
-    data["bodies"] = [{"shape": "spheroid", "a": 4.5 * DX, "b": 3 * DX,
-                       "center": [lx_dx / 2 * DX, ly_dx / 2 * DX, h / 2],
-                       "theta": math.pi / 2, "phi": -0.4}]
+    data["bodies"] = [
+        {
+            "shape": "spheroid",
+            "a": 4.5 * DX,
+            "b": 3 * DX,
+            "center": [lx_dx / 2 * DX, ly_dx / 2 * DX, h / 2],
+            "theta": math.pi / 2,
+            "phi": -0.4,
+        }
+    ]
     return scene_from_dict(data)
 
 
@@ -189,6 +205,7 @@ def test_spheroid_in_a_wider_box_turns_within_5_percent_of_eq_28(tmp_path):
 
 # Dilute suspension: Einstein's 1 + 2.5 phi (issue 4, item 9)
 
+
 def _einstein_intrinsic_viscosity(tmp_path, lattice_radius: int) -> tuple[float, int]:
     """(mu_r - 1)/phi of one sphere of radius a = n dx on the centre plane of a channel
     H = 10 a high and 10 a x 10 a across (periodic: a square array of spheres), dx = 1 mm,
@@ -210,8 +227,9 @@ def _einstein_intrinsic_viscosity(tmp_path, lattice_radius: int) -> tuple[float,
             "run": {"end_time": 0.75 * viscous_time, "output_interval": 0.025 * viscous_time},
         }
         if with_sphere:
-            data["bodies"] = [{"shape": "sphere", "radius": lattice_radius * 1e-3,
-                               "center": [h / 2] * 3}]
+            data["bodies"] = [
+                {"shape": "sphere", "radius": lattice_radius * 1e-3, "center": [h / 2] * 3}
+            ]
         out = tmp_path / f"a{lattice_radius}-{'sphere' if with_sphere else 'fluid'}"
         result = run(scene_from_dict(data), out, threads=2, progress=False)
         rheology = pd.read_csv(out / "rheology.csv")
@@ -238,10 +256,11 @@ def test_dilute_spheres_raise_the_viscosity_as_einstein(tmp_path):
     c2, n2 = _einstein_intrinsic_viscosity(tmp_path, 2)
     c3, n3 = _einstein_intrinsic_viscosity(tmp_path, 3)
     assert (n2, n3) == (32, 136)
-    assert c2 < c3, (c2, c3)    # converging with the resolution
+    assert c2 < c3, (c2, c3)  # converging with the resolution
     extrapolated = (9.0 * c3 - 4.0 * c2) / 5.0
     phi = 0.005
     einstein = (theory.einstein_relative_viscosity(phi) - 1.0) / phi
     assert abs(extrapolated - einstein) <= 0.08 * einstein, (
         f"(mu_r - 1)/phi: {c2:.3f} (a = 2 dx), {c3:.3f} (3 dx), extrapolated "
-        f"{extrapolated:.3f}, Einstein {einstein:.3f}")
+        f"{extrapolated:.3f}, Einstein {einstein:.3f}"
+    )

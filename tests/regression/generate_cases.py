@@ -35,8 +35,10 @@ CASES = {
 
 
 def configs() -> dict:
-    return {"rigid": sph_cases.channel_config(body_radius=2.0, omega=(30.0, -20.0, 50.0)),
-            "two_bodies": sph_cases.two_body_config()}
+    return {
+        "rigid": sph_cases.channel_config(body_radius=2.0, omega=(30.0, -20.0, 50.0)),
+        "two_bodies": sph_cases.two_body_config(),
+    }
 
 
 def compute(config_name: str, config: dict, newton: str, threads: int) -> dict:
@@ -49,30 +51,42 @@ def compute(config_name: str, config: dict, newton: str, threads: int) -> dict:
         fields = sph_cases.lammps_fields(lmp)
         out = {"force": fields["f"], "number_density": fields["n"], "pressure": fields["p"]}
         if config_name == "two_bodies":
-            out["virial"] = np.array(lmp.numpy.extract_compute("virial", LMP_STYLE_GLOBAL,
-                                                               LMP_TYPE_VECTOR))
-            out["energy"] = np.array([lmp.extract_compute("pe", LMP_STYLE_GLOBAL,
-                                                          LMP_TYPE_SCALAR)])
+            out["virial"] = np.array(
+                lmp.numpy.extract_compute("virial", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR)
+            )
+            out["energy"] = np.array([lmp.extract_compute("pe", LMP_STYLE_GLOBAL, LMP_TYPE_SCALAR)])
         return out
     finally:
         lmp.close()
 
 
 def main():
-    doc = {"date_generated": date.today().isoformat(), "epsilon": 1e-11,
-           "params": {k: list(v) if isinstance(v, tuple) else v
-                      for k, v in sph_cases.PARAMS.items()},
-           "configs": {}, "cases": {}}
+    doc = {
+        "date_generated": date.today().isoformat(),
+        "epsilon": 1e-11,
+        "params": {k: list(v) if isinstance(v, tuple) else v for k, v in sph_cases.PARAMS.items()},
+        "configs": {},
+        "cases": {},
+    }
     cfg = configs()
     for name, c in cfg.items():
-        doc["configs"][name] = {"box": c["box"].tolist(), "periodic": list(c["periodic"]),
-                                "type": c["type"].tolist(), "mol": c["mol"].tolist(),
-                                "omega": list(c["omega"]) if isinstance(c["omega"], tuple)
-                                else c["omega"], "x": c["x"].tolist(), "v": c["v"].tolist()}
+        doc["configs"][name] = {
+            "box": c["box"].tolist(),
+            "periodic": list(c["periodic"]),
+            "type": c["type"].tolist(),
+            "mol": c["mol"].tolist(),
+            "omega": list(c["omega"]) if isinstance(c["omega"], tuple) else c["omega"],
+            "x": c["x"].tolist(),
+            "v": c["v"].tolist(),
+        }
     for case, (config_name, newton, threads) in CASES.items():
         values = compute(config_name, cfg[config_name], newton, threads)
-        doc["cases"][case] = {"config": config_name, "newton": newton, "threads": threads,
-                              **{k: v.tolist() for k, v in values.items()}}
+        doc["cases"][case] = {
+            "config": config_name,
+            "newton": newton,
+            "threads": threads,
+            **{k: v.tolist() for k, v in values.items()},
+        }
     path = HERE / "cases.yaml"
     path.write_text(yaml.safe_dump(doc, default_flow_style=None, width=120))
     print(f"wrote {path} ({len(doc['cases'])} cases)")
