@@ -198,6 +198,12 @@ def contact_time_step(contact: "ContactParameters", body_masses) -> float:
     return 0.2 * math.sqrt(min(body_masses) / stiffness)
 
 
+def transport_pressure(scene: Scene, c: float) -> float:
+    """p_b of the transport velocity [Pa]: the scene's, else 0 (off)."""
+    given = scene.fluid.transport_pressure
+    return 0.0 if given is None else given
+
+
 def choose_numerics(scene: Scene, geometry: Geometry) -> Numerics:
     fluid, run = scene.fluid, scene.run
     c, c_reason = sound_speed(scene)
@@ -296,7 +302,7 @@ def choose_numerics(scene: Scene, geometry: Geometry) -> Numerics:
         sound_speed=c,
         sound_speed_reason=c_reason,
         background_pressure=p0,
-        transport_pressure=fluid.transport_pressure,
+        transport_pressure=transport_pressure(scene, c),
         reference_velocity=reference_velocity(scene),
         dt=dt,
         dt_limits=limits,

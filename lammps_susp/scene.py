@@ -81,8 +81,8 @@ class Fluid:
     background_pressure: float | None = None  #: p0 [Pa]; None: derived from c
     reynolds: float | None = None  #: the Reynolds number the viscosity came from, if given
     #: background pressure p_b of the transport velocity [Pa] (Adami, Hu & Adams 2013: the
-    #: fluid moves with v + dt/2 F~/m, F~ the force of p_b alone); 0: off
-    transport_pressure: float = 0.0
+    #: fluid moves with v + dt/2 F~/m, F~ the force of p_b alone); 0: off; None: derived
+    transport_pressure: float | None = None
 
 
 @dataclass(frozen=True)
@@ -913,7 +913,7 @@ def _read_fluid(t: _Table, domain: Domain, walls: Walls) -> Fluid:
         sound_speed=sound_speed,
         background_pressure=background,
         reynolds=reynolds,
-        transport_pressure=transport or 0.0,
+        transport_pressure=transport,
     )
 
 
