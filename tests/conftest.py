@@ -3,18 +3,11 @@
 from __future__ import annotations
 
 import os
-import shutil
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
 
 import lammps_susp
 from lammps_susp import _env
-
-ROOT = Path(__file__).resolve().parent.parent
-EXAMPLES = ROOT / "examples"
 
 
 def pytest_addoption(parser):
@@ -57,36 +50,6 @@ def new_lammps():
     yield make
     for lmp in made:
         lmp.close()
-
-
-def cli_command() -> list[str]:
-    """The installed lammps-susp console script (next to this Python), or the module."""
-    script = Path(sys.executable).parent / "lammps-susp"
-    return [str(script)] if script.exists() else _env.python_module_command("lammps_susp.cli")
-
-
-def run_cli(*args, cwd=None, timeout=300) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        cli_command() + [str(a) for a in args],
-        cwd=cwd,
-        capture_output=True,
-        text=True,
-        timeout=timeout,
-    )
-
-
-def mpirun_command(np: int) -> list[str]:
-    launcher = _env.mpirun()
-    if launcher is None:
-        pytest.skip("mpirun of the mpich wheel not installed")
-    return [str(launcher), "-np", str(np)]
-
-
-def lmp_executable() -> str:
-    exe = shutil.which("lmp", path=str(Path(sys.executable).parent)) or shutil.which("lmp")
-    if exe is None:
-        pytest.skip("lmp console script not found")
-    return exe
 
 
 @pytest.fixture

@@ -7,37 +7,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from conftest import run_cli
+from helpers import R_E, SHEAR, run_cli, synthetic_run
 from lammps_susp import analysis, outputs, theory
-
-R_E, SHEAR = 2.0, 0.5
-
-
-def synthetic_run(folder, r_e=R_E, shear=SHEAR, t_end=60.0, phi0=-0.3, orbit=None):
-    """summary.json and bodies.csv of a spheroid turning exactly as eq. 27 says; with orbit =
-    (r, gamma), as eq. 27 says for aspect ratio r at shear rate gamma instead."""
-    folder.mkdir()
-    t = np.arange(0.0, t_end, 0.05)
-    r_orbit, shear_orbit = orbit or (r_e, shear)
-    # start phi0: shift time so that Jeffery's solution passes through it at t = 0
-    t0 = math.atan(math.tan(phi0) / r_orbit) * (r_orbit + 1 / r_orbit) / shear_orbit
-    phi = theory.jeffery_angle(t + t0, r_orbit, shear_orbit)
-    axis = np.stack([np.sin(phi), np.zeros_like(phi), np.cos(phi)], axis=1)
-    wrapped = np.arctan2(axis[:, 0], axis[:, 2])
-    rows = pd.DataFrame({c: 0.0 for c in outputs.BODY_COLUMNS}, index=range(len(t)))
-    rows["time"], rows["body"], rows["theta"], rows["phi"] = t, 1, math.pi / 2, wrapped
-    rows[["ax", "ay", "az"]] = axis
-    rows["qw"] = 1.0
-    rows.to_csv(folder / outputs.BODIES, index=False)
-    summary = {
-        "wall_velocity": {"top": [shear * 0.005, 0, 0], "bottom": [-shear * 0.005, 0, 0]},
-        "height": 0.01,
-        "rest_density": 1000.0,
-        "viscosity": 0.1,
-        "bodies": [{"index": 1, "shape": "spheroid", "half_axes": [r_e * 1e-3, 1e-3, 1e-3]}],
-    }
-    (folder / outputs.SUMMARY).write_text(json.dumps(summary))
-    return folder
 
 
 def test_period_of_an_exact_orbit(tmp_path):

@@ -13,7 +13,7 @@ from lammps_susp.geometry import rotation_matrix
 from lammps_susp.plan import prepare
 from lammps_susp.render import render_input
 from lammps_susp.scene import quaternion_from_angles
-from test_scene import BASE
+from helpers import BASE
 
 DX = 5e-4
 SUSPENSION = copy.deepcopy(BASE)

@@ -6,11 +6,10 @@ import subprocess
 
 import pytest
 
-from conftest import cli_command, run_cli
+from helpers import BASE, cli_command, modified, run_cli
 from lammps_susp import SceneError, run, scene_from_dict
 from lammps_susp.check import assess
 from lammps_susp.plan import prepare
-from test_scene import BASE, modified
 
 
 def test_report_of_the_builtin_scene():

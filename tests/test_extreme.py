@@ -14,7 +14,7 @@ import pytest
 from lammps_susp import SceneError, run, scene_from_dict
 from lammps_susp.check import assess
 from lammps_susp.plan import prepare
-from test_scene import BASE
+from helpers import BASE
 
 pytestmark = pytest.mark.validation
 DX = 5e-4

@@ -25,7 +25,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from conftest import cli_command, run_cli
+from helpers import cli_command, run_cli
 from lammps_susp import outputs
 from lammps_susp.driver import chunk_length
 from lammps_susp.errors import DamagedOutputError, OutputExistsError, SceneError

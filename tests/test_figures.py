@@ -13,11 +13,10 @@ import meshio
 import numpy as np
 import pytest
 
-from conftest import run_cli
+from helpers import BASE, run_cli
 from lammps_susp import analysis, figures, run, scene_from_dict, style
 from lammps_susp.dump import Dump
 from lammps_susp.errors import SuspError
-from test_scene import BASE
 
 U, H, RADIUS, A, B, PHI = 0.01, 0.01, 0.0012, 0.0015, 0.001, 0.3
 

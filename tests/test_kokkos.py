@@ -22,7 +22,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from conftest import EXAMPLES, cli_command, run_cli
+from helpers import EXAMPLES, cli_command, run_cli
 from lammps_susp import lammps_build, run, scene_from_dict
 
 HERE = Path(__file__).resolve().parent

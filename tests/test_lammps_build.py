@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import run_cli
+from helpers import run_cli
 from lammps_susp import lammps_build
 from lammps_susp.errors import SetupError
 

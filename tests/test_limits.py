@@ -9,12 +9,11 @@ import tracemalloc
 import numpy as np
 import pytest
 
-from conftest import run_cli
+from helpers import BASE, modified, run_cli
 from lammps_susp import SceneError, limits, scene_from_dict
 from lammps_susp.check import assess
 from lammps_susp.geometry import _body_particles, build_geometry, rotation_matrix
 from lammps_susp.plan import prepare
-from test_scene import BASE, modified
 
 
 def test_the_estimate_of_a_channel_is_its_particle_count():

@@ -2,11 +2,10 @@
 
 import json
 
-from conftest import run_cli
+from helpers import modified, run_cli
 from lammps_susp import LammpsRunError, run, scene_from_dict
 from lammps_susp.monitors import monitors
 from lammps_susp.plan import prepare
-from test_scene import modified
 
 import pytest
 

@@ -8,7 +8,7 @@ from lammps_susp import SceneError, scene_from_dict
 from lammps_susp.kernel import lattice_number_density
 from lammps_susp.numerics import BACKGROUND_PRESSURE_FACTOR, DT_SAFETY
 from lammps_susp.plan import prepare
-from test_scene import BASE, modified
+from helpers import BASE, modified
 
 
 def test_speed_of_sound_from_the_wall_speed():

@@ -15,7 +15,7 @@ import pytest
 import yaml
 
 import sph_cases
-from conftest import mpirun_command
+from helpers import mpirun_command
 
 HERE = Path(__file__).resolve().parent
 

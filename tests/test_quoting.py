@@ -10,13 +10,12 @@ import os
 
 import pytest
 
-from conftest import run_cli
+from helpers import modified, run_cli
 from lammps_susp import SceneError, load_scene, scene_from_dict
 from lammps_susp.errors import OutputPathError, UnsafeTextError
 from lammps_susp.plan import prepare
 from lammps_susp.quoting import comment_text, lammps_quote, output_folder_value
 from lammps_susp.render import render_input
-from test_scene import modified
 
 HOSTILE_WORDS = [
     "plain",

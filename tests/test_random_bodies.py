@@ -9,7 +9,7 @@ import pytest
 from lammps_susp import SceneError, run, scene_from_dict
 from lammps_susp.geometry import MIN_GAP, _min_distance
 from lammps_susp.plan import prepare
-from test_scene import BASE
+from helpers import BASE
 
 DX = 5e-4
 

@@ -6,11 +6,10 @@ from pathlib import Path
 
 import pytest
 
-from conftest import EXAMPLES, lmp_executable
+from helpers import BASE, EXAMPLES, lmp_executable, modified
 from lammps_susp import scene_from_dict
 from lammps_susp.plan import prepare
 from lammps_susp.render import render_input
-from test_scene import BASE, modified
 
 GOLDEN = Path(__file__).parent / "golden"
 

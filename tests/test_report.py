@@ -14,7 +14,7 @@ from urllib.parse import unquote, urlparse
 import numpy as np
 import pytest
 
-from conftest import ROOT, run_cli
+from helpers import ROOT, run_cli
 from lammps_susp import analysis, theory
 from lammps_susp.dump import Dump
 from lammps_susp.report import REPORT, thermo

@@ -11,13 +11,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from conftest import cli_command, run_cli
+from helpers import cli_command, modified, run_cli
 from lammps_susp import OutputExistsError, SceneError, _env, outputs, run, scene_from_dict
 from lammps_susp.monitors import monitors
 from lammps_susp.plan import prepare
 from lammps_susp.render import render_input
 from lammps_susp.runner import job_description
-from test_scene import modified
 
 CHANNEL = modified("run.end_time", 0.3)
 CHANNEL["run"].update(output_interval=0.01, restart_interval=0.03)

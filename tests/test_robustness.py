@@ -19,13 +19,12 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from conftest import run_cli
+from helpers import BASE, modified, run_cli
 from lammps_susp import SceneError, SuspError, analysis, load_scene, outputs, scene_from_dict
 from lammps_susp.check import assess
 from lammps_susp.errors import DamagedOutputError, OutputPathError
 from lammps_susp.plan import prepare
 from lammps_susp.render import render_input
-from test_scene import BASE, modified
 
 SPHERE = {"shape": "sphere", "radius": 0.0015, "center": [0.004, 0.004, 0.005]}
 

@@ -6,9 +6,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from conftest import run_cli
+from helpers import modified, run_cli
 from lammps_susp import OutputExistsError, analysis, run, scene_from_dict
-from test_scene import modified
 
 SMALL = modified("run.end_time", 0.05)  # resolution 20, 8 x 8 sites across: 1792 particles
 

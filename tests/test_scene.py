@@ -1,35 +1,12 @@
 """Scene files: loading, defaults, and one clear error for each kind of bad input."""
 
-import copy
 import math
 
 import pytest
 
-from conftest import EXAMPLES, run_cli
+from helpers import BASE, EXAMPLES, modified, run_cli
 from lammps_susp import SceneError, load_scene, scene_from_dict
 from lammps_susp.plan import prepare
-
-BASE = {
-    "scene": {"name": "t"},
-    "domain": {"lx": 0.004, "ly": 0.004, "height": 0.01, "resolution": 20},
-    "fluid": {"density": 1000.0, "viscosity": 0.1},
-    "walls": {"speed": 0.01},
-    "run": {"end_time": 0.1},
-}
-
-
-def modified(path: str, value):
-    """BASE with one key set (value given) or removed (value is ...)."""
-    data = copy.deepcopy(BASE)
-    *tables, key = path.split(".")
-    node = data
-    for t in tables:
-        node = node.setdefault(t, {})
-    if value is ...:
-        del node[key]
-    else:
-        node[key] = value
-    return data
 
 
 def test_base_scene_is_valid():

@@ -6,9 +6,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from conftest import run_cli
+from helpers import run_cli, synthetic_run
 from lammps_susp.study import COLUMNS, convergence_order, measure
-from test_analysis import synthetic_run
 
 SCENE = """[scene]
 name = "couette-study"

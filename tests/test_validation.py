@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from conftest import EXAMPLES
+from helpers import EXAMPLES
 from lammps_susp import lammps_build, run, theory
 
 pytestmark = pytest.mark.validation

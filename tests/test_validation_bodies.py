@@ -13,7 +13,7 @@ import pandas as pd
 import pytest
 
 from lammps_susp import analysis, run, scene_from_dict, theory
-from test_scene import BASE
+from helpers import BASE
 
 pytestmark = pytest.mark.validation
 DX = 5e-4
