@@ -273,7 +273,7 @@ def _contact_checks(plan: Plan, rep: Report) -> None:
 def _contact_checks_quiet(plan: Plan, rep: Report) -> None:
     import numpy as np
 
-    from .geometry import _min_distance
+    from .geometry import min_distance
 
     geo, num, scene = plan.geometry, plan.numerics, plan.scene
     dx, c = geo.spacing, num.sound_speed
@@ -283,7 +283,7 @@ def _contact_checks_quiet(plan: Plan, rep: Report) -> None:
     for i, a in enumerate(geo.bodies):
         for j in range(i + 1, len(geo.bodies)):
             b = geo.bodies[j]
-            gap = _min_distance(a.unwrapped, b.unwrapped, lengths) - dx  # particle-level s
+            gap = min_distance(a.unwrapped, b.unwrapped, lengths) - dx  # particle-level s
             if gap < nearest:
                 nearest, pair = gap, (i, j)
             va, vb = np.asarray(a.body.velocity), np.asarray(b.body.velocity)

@@ -388,7 +388,7 @@ _box_scales = _number_list(float, "numbers", "positive numbers", lambda v: 0.0 <
 _resolutions = _number_list(int, "whole numbers", "whole numbers >= 1", lambda v: v >= 1)
 
 
-def _default_output(name: str) -> Path:
+def default_output(name: str) -> Path:
     """runs/NAME-NNN, the first that does not exist (not even as a dangling link); a name
     that would put it anywhere but directly in runs/ is refused."""
     from .scene import NAME_PATTERN
@@ -465,7 +465,7 @@ def _run(args) -> int:
         raise SceneError("--resume needs the output folder of the run: -o FOLDER")
     if args.resume and args.overwrite:
         raise SceneError("--resume and --overwrite contradict each other: choose one")
-    out = Path(args.output) if args.output else _default_output(plan.scene.name)
+    out = Path(args.output) if args.output else default_output(plan.scene.name)
     output_folder_value(out)  # a folder LAMMPS cannot name is refused before anything is written
     result = run(
         plan.scene,
@@ -551,7 +551,7 @@ def _cmd_study(args) -> int:
     from .study import format_result, study
 
     scene = load_scene(args.scene)
-    out = Path(args.output) if args.output else _default_output(f"study-{scene.name}")
+    out = Path(args.output) if args.output else default_output(f"study-{scene.name}")
     if not args.resolutions and not args.box_scales:
         raise SceneError("study needs --resolutions or --box-scales")
     result = study(

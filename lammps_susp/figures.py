@@ -294,7 +294,7 @@ def ellipsoid_section(
     return points - minv_b + centre[[i1, i2]]
 
 
-def _sections_and_mask(
+def sections_and_mask(
     s: dict, states: list[dict], plane: str, offset: float, grid: np.ndarray, frame: dict | None
 ) -> tuple[list[Section], np.ndarray]:
     """Cross-sections of the bodies with the plane, and the grid points inside them."""
@@ -423,7 +423,7 @@ def slice_field(
     grid = np.zeros((aa.size, 3))
     grid[:, i1], grid[:, i2], grid[:, nrm] = aa.ravel(), bb.ravel(), offset
     vel = interpolate(frame, s, plane, offset, grid)
-    sections, inside = _sections_and_mask(s, states, plane, offset, grid, frame)
+    sections, inside = sections_and_mask(s, states, plane, offset, grid, frame)
     mask = np.isnan(vel).any(axis=1).reshape(aa.shape)
 
     def grid_of(values):

@@ -178,12 +178,21 @@ def build_geometry(scene: Scene) -> Geometry:
     )
     if not scene.bodies and not scene.populations:
         return geo
-    bodies = tuple(_body_particles(body, geo, scene.source) for body in scene.bodies)
+    bodies = tuple(body_particles(body, geo, scene.source) for body in scene.bodies)
     _check_clearances(bodies, geo, scene.source)
     if scene.populations:
         bodies = _place_populations(scene, geo, bodies)
     removed = _removed_fluid_sites(bodies, geo)
     return Geometry(**{**geo.__dict__, "bodies": bodies, "n_fluid_removed": removed})
+
+
+def half_axes(shape: str, sizes: dict) -> tuple[float, float, float]:
+    """Half-axes (a, b, c) of a sphere (radius), spheroid (a, b) or ellipsoid (a, b, c)."""
+    if shape == "sphere":
+        return (sizes["radius"],) * 3
+    if shape == "spheroid":
+        return (sizes["a"], sizes["b"], sizes["b"])
+    return (sizes["a"], sizes["b"], sizes["c"])
 
 
 def random_quaternion(rng) -> tuple:
@@ -204,7 +213,7 @@ def _place_populations(scene: Scene, geo: Geometry, placed: tuple) -> tuple:
     placed before it (the same clearance as for listed bodies)."""
     from dataclasses import replace
 
-    from .scene import Body, _half_axes
+    from .scene import Body
 
     rng = np.random.default_rng(scene.placement.seed)
     dx = geo.spacing
@@ -222,7 +231,7 @@ def _place_populations(scene: Scene, geo: Geometry, placed: tuple) -> tuple:
             half = (
                 tuple(values[k] for k in "abc")
                 if pop.shape == "points"
-                else _half_axes(pop.shape, values)
+                else half_axes(pop.shape, values)
             )
             q = pop.orientation if pop.orientation is not None else random_quaternion(rng)
             index += 1
@@ -249,7 +258,7 @@ def _place_populations(scene: Scene, geo: Geometry, placed: tuple) -> tuple:
                     float(rng.uniform(0.0, geo.ly)),
                     float(rng.uniform(reach, geo.height - reach)),
                 )
-                candidate = _body_particles(replace(template, center=centre), geo, scene.source)
+                candidate = body_particles(replace(template, center=centre), geo, scene.source)
                 if _clear(candidate, bodies, geo):
                     break
             else:
@@ -274,11 +283,11 @@ def _clear(candidate, bodies, geo: Geometry) -> bool:
         return False
     lengths = np.array([geo.lx, geo.ly, np.inf])
     return all(
-        _min_distance(candidate.unwrapped, b.unwrapped, lengths) - dx >= need for b in bodies
+        min_distance(candidate.unwrapped, b.unwrapped, lengths) - dx >= need for b in bodies
     )
 
 
-def _body_particles(body: Body, geo: Geometry, source: str) -> BodyGeometry:
+def body_particles(body: Body, geo: Geometry, source: str) -> BodyGeometry:
     """Lattice sites inside the shape (or the given points), in unwrapped coordinates."""
     dx = geo.spacing
     rot = rotation_matrix(body.orientation)
@@ -352,7 +361,7 @@ def _check_clearances(bodies, geo: Geometry, source: str) -> None:
     lengths = np.array([geo.lx, geo.ly, np.inf])
     for i, a in enumerate(bodies):
         for b in bodies[i + 1 :]:
-            refuse_if_close(a, b.body.label, _min_distance(a.unwrapped, b.unwrapped, lengths) - dx)
+            refuse_if_close(a, b.body.label, min_distance(a.unwrapped, b.unwrapped, lengths) - dx)
 
 
 def _min_image(d: np.ndarray, lengths: np.ndarray) -> np.ndarray:
@@ -362,7 +371,7 @@ def _min_image(d: np.ndarray, lengths: np.ndarray) -> np.ndarray:
     return d
 
 
-def _min_distance(p: np.ndarray, q: np.ndarray, lengths: np.ndarray) -> float:
+def min_distance(p: np.ndarray, q: np.ndarray, lengths: np.ndarray) -> float:
     """Smallest periodic distance between two point sets (a k-d tree of one, queried with
     the points of the other that can be the closest)."""
     from scipy.spatial import cKDTree  # scipy comes with MDAnalysis

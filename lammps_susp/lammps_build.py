@@ -89,7 +89,7 @@ STYLE_PREFIXES = (
     "npair_",
 )
 #: LAMMPS 2026 uses Kokkos 5's name host_mirror_type; Kokkos 4.7 calls it HostMirror
-_MIRROR_PATCH = (
+MIRROR_PATCH = (
     "containers/src/Kokkos_UnorderedMap.hpp",
     "  using HostMirror =\n      UnorderedMap<Key, Value, host_mirror_space, Hasher, EqualTo>;\n",
     "  using host_mirror_type = HostMirror;\n",
@@ -361,16 +361,16 @@ def prepare_source(req: Request, dest: Path) -> None:
             f"no Kokkos source: {req.lammps_source} has no lib/kokkos; pass "
             f"--kokkos-source DIR|ARCHIVE"
         )
-    _patch_kokkos(dest)
+    patch_kokkos(dest)
     if req.prune:
         removed = prune_kokkos_styles(dest / "src" / "KOKKOS")
         log.info("pruned %d KOKKOS style files", len(removed))
 
 
-def _patch_kokkos(tree: Path) -> bool:
+def patch_kokkos(tree: Path) -> bool:
     """Give Kokkos 4's UnorderedMap the alias of Kokkos 5 that this LAMMPS uses; True when
     the patch was needed."""
-    rel, anchor, line = _MIRROR_PATCH
+    rel, anchor, line = MIRROR_PATCH
     uses_new_name = any(
         "host_mirror_type" in p.read_text(errors="replace")
         for p in (tree / "src" / "KOKKOS").glob("*.h")

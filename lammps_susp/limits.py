@@ -103,10 +103,10 @@ def estimate(scene) -> Estimate:
         if pop.points is not None:
             each = float(len(pop.points))
         else:
-            from .scene import _half_axes
+            from .geometry import half_axes
 
             mean = {k: spec.mean for k, spec in pop.sizes.items()}
-            each = _ellipsoid_particles(_half_axes(pop.shape, mean), dx)
+            each = _ellipsoid_particles(half_axes(pop.shape, mean), dx)
         largest = max(largest, each)
         if pop.count is not None:
             bodies += pop.count * each

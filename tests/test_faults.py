@@ -606,13 +606,13 @@ def test_overwrite_removes_derived_files_or_refuses(tmp_path):
     assert sorted(p.name for p in out.iterdir()) == sorted(mine)
 
 
-def test_the_default_output_folder_stays_in_runs(tmp_path, monkeypatch):
-    from lammps_susp.cli import _default_output
+def test_thedefault_output_folder_stays_in_runs(tmp_path, monkeypatch):
+    from lammps_susp.cli import default_output
 
     monkeypatch.chdir(tmp_path)
     for name in ("../up", "a/b", "/abs", "..", ".hidden"):
         with pytest.raises(SceneError, match="cannot name a folder in runs/"):
-            _default_output(name)
+            default_output(name)
     (tmp_path / "runs").mkdir()
     (tmp_path / "runs" / "t-001").symlink_to(tmp_path / "elsewhere")  # dangling
-    assert _default_output("t") == Path("runs") / "t-002"
+    assert default_output("t") == Path("runs") / "t-002"

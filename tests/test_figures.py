@@ -222,7 +222,7 @@ def test_a_body_across_the_periodic_boundary_is_drawn_on_both_sides():
         "rotation": np.eye(3),
     }
     grid = np.array([[0.0079, 0.004, 0.005], [0.0040, 0.004, 0.005]])
-    sections, inside = figures._sections_and_mask(s, [state], "xz", 0.004, grid, None)
+    sections, inside = figures.sections_and_mask(s, [state], "xz", 0.004, grid, None)
     centres = sorted(round(sec.centre[0], 6) for sec in sections)
     assert centres == [0.0002, 0.0082]
     assert inside.tolist() == [True, False]

@@ -79,15 +79,15 @@ def test_pruning_keeps_the_needed_styles_and_what_they_include(tmp_path):
 
 
 def test_the_kokkos_alias_is_added_once(tmp_path):
-    rel, anchor, line = lammps_build._MIRROR_PATCH
+    rel, anchor, line = lammps_build.MIRROR_PATCH
     (tmp_path / "src" / "KOKKOS").mkdir(parents=True)
     (tmp_path / "src" / "KOKKOS" / "x_kokkos.h").write_text("typename T::host_mirror_type m;")
     target = tmp_path / "lib" / "kokkos" / rel
     target.parent.mkdir(parents=True)
     target.write_text("class UnorderedMap {\n" + anchor + "};\n")
-    assert lammps_build._patch_kokkos(tmp_path) is True
+    assert lammps_build.patch_kokkos(tmp_path) is True
     assert target.read_text().count(line) == 1
-    assert lammps_build._patch_kokkos(tmp_path) is False
+    assert lammps_build.patch_kokkos(tmp_path) is False
     assert target.read_text().count(line) == 1
 
 

@@ -12,7 +12,7 @@ import pytest
 from helpers import BASE, modified, run_cli
 from lammps_susp import SceneError, limits, scene_from_dict
 from lammps_susp.check import assess
-from lammps_susp.geometry import _body_particles, build_geometry, rotation_matrix
+from lammps_susp.geometry import body_particles, build_geometry, rotation_matrix
 from lammps_susp.plan import prepare
 
 
@@ -120,7 +120,7 @@ def test_a_lattice_body_is_built_from_its_bounding_box_a_layer_at_a_time():
     geo = build_geometry(scene.__class__(**{**scene.__dict__, "bodies": ()}))
     tracemalloc.start()
     try:
-        body = _body_particles(scene.bodies[0], geo, "s")
+        body = body_particles(scene.bodies[0], geo, "s")
         _, peak = tracemalloc.get_traced_memory()
     finally:
         tracemalloc.stop()

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from lammps_susp import SceneError, run, scene_from_dict
-from lammps_susp.geometry import MIN_GAP, _min_distance
+from lammps_susp.geometry import MIN_GAP, min_distance
 from lammps_susp.plan import prepare
 from helpers import BASE
 
@@ -71,7 +71,7 @@ def test_no_body_closer_than_one_lattice_spacing():
         assert z.min() - 0.5 * DX >= MIN_GAP * DX * (1 - 1e-9)
         assert geo.height - z.max() - 0.5 * DX >= MIN_GAP * DX * (1 - 1e-9)
         for b in geo.bodies[i + 1 :]:
-            assert _min_distance(a.unwrapped, b.unwrapped, lengths) - DX >= DX * (1 - 1e-9)
+            assert min_distance(a.unwrapped, b.unwrapped, lengths) - DX >= DX * (1 - 1e-9)
 
 
 def test_fixed_orientation_and_listed_bodies_come_first():
