@@ -227,9 +227,10 @@ def surface_point(out: str | Path, point, body: int = 1) -> pd.DataFrame:
 
 
 def shear_rate(s: dict) -> float:
-    """gamma_dot = (U_top - U_bottom)/H along x [1/s]."""
+    """The shear rate of a run's walls (:func:`lammps_susp.theory.shear_rate`) from its
+    summary (or job record): wall_velocity and height."""
     w = s["wall_velocity"]
-    return (w["top"][0] - w["bottom"][0]) / s["height"]
+    return theory.shear_rate(w["top"], w["bottom"], s["height"])
 
 
 def unwrapped_angle(phi) -> np.ndarray:
@@ -266,7 +267,7 @@ def aspect_ratio(body: dict) -> float:
     return a / b
 
 
-def _orbit(out: str | Path, body: int):
+def orbit(out: str | Path, body: int):
     """What a Jeffery analysis needs: summary, body info, shear rate, r_e, time, phi(t)."""
     s = summary(out)
     info = next((b for b in s.get("bodies", []) if b["index"] == body), None)
@@ -294,7 +295,7 @@ def jeffery(out: str | Path, body: int = 1) -> dict:
     (r_e^2 - 1)/(r_e^2 + 1) (the strain's share); T = 4 pi/(gamma_dot kappa sqrt(1 -
     lambda^2)). ``rate_aspect_ratio`` is the r_e whose lambda was fitted.
     """
-    s, info, gamma, r_e, traj, t, phi = _orbit(out, body)
+    s, info, gamma, r_e, traj, t, phi = orbit(out, body)
     reference = 0.0 if r_e >= 1.0 else 0.5 * np.pi
     times = passages(t, phi, reference)
     half = np.diff(times)
@@ -408,40 +409,3 @@ def surface_standoff(
         "cone_deg": cone_deg,
         "frames_table": table,
     }
-
-
-def plot_jeffery(out: str | Path, body: int = 1, formats=("png",)) -> list[Path]:
-    """phi(t) and dphi/dt against phi over Jeffery's curves (paper, Fig. 7):
-    ``jeffery_angle_bodyN`` and ``jeffery_rate_bodyN`` in each of ``formats``."""
-    from . import style
-
-    out = Path(out)
-    _, _, gamma, r_e, _, t, phi = _orbit(out, body)
-
-    def save(draw, xlabel: str, ylabel: str, name: str) -> list[Path]:
-        with style.applied():
-            fig, ax = style.figure()
-            draw(ax)
-            ax.set_xlabel(xlabel)
-            ax.set_ylabel(ylabel)
-            ax.legend()
-            return style.save(fig, out, f"{name}_body{body}", formats)
-
-    def angle(ax):
-        ax.plot(t, phi, "o-", ms=2.5, lw=0.8, label="simulation")
-        # Jeffery's solution through the simulated start angle
-        t_fine = np.linspace(0.0, t.max(), 400)
-        shift = np.arctan(np.tan(phi[0]) / r_e) * (r_e + 1.0 / r_e) / gamma
-        exact = theory.jeffery_angle(t_fine + shift, r_e, gamma)
-        exact += phi[0] - theory.jeffery_angle(np.array([shift]), r_e, gamma)[0]
-        ax.plot(t_fine, exact, "k--", label=f"Jeffery, $r_e$ = {r_e:.3g}")
-
-    def rate(ax):
-        ax.plot(np.mod(phi, np.pi), rotation_rate(t, phi), "o", ms=2.5, label="simulation")
-        grid = np.linspace(0.0, np.pi, 200)
-        ax.plot(grid, theory.jeffery_rate(grid, r_e, gamma), "k-", label="Jeffery, eq. 27")
-
-    return [
-        *save(angle, "t [s]", r"$\varphi$ [rad]", "jeffery_angle"),
-        *save(rate, r"$\varphi$ mod $\pi$ [rad]", r"d$\varphi$/dt [1/s]", "jeffery_rate"),
-    ]

@@ -34,6 +34,7 @@ from dataclasses import dataclass, field
 from . import limits as guard
 from .errors import SceneError
 from .plan import Plan
+from .theory import shear_rate
 
 #: rate used to estimate run times: measured on a 2-core AMD EPYC (the manual's Performance page)
 ATOM_STEPS_PER_S_PER_RANK = 0.4e6
@@ -164,7 +165,7 @@ def assess(plan: Plan, n_ranks: int = 1, kokkos: str | None = None) -> Report:
 
     reynolds = num.reference_velocity * geo.height / nu
     rep.add("Reynolds number", f"{reynolds:.4g} (U H/nu)", "reynolds", reynolds)
-    shear = abs(scene.walls.top[0] - scene.walls.bottom[0]) / geo.height
+    shear = abs(shear_rate(scene.walls.top, scene.walls.bottom, geo.height))
     bodies = []
     for bg in geo.bodies:
         b = bg.body
@@ -304,7 +305,7 @@ def _contact_checks_quiet(plan: Plan, rep: Report) -> None:
                         f"approach at {approach:.3g} m/s: the fluid squeezed between them needs "
                         f"c >= {c_lub:.3g} m/s to stay within 1 % density (c = {c:.3g} m/s)"
                     )
-    shear = abs(scene.walls.top[0] - scene.walls.bottom[0]) / geo.height
+    shear = abs(shear_rate(scene.walls.top, scene.walls.bottom, geo.height))
     if shear > 0.0:
         # bodies carried past each other by the shear, one diameter apart in z, squeeze the
         # fluid between them at gamma_dot (2 a) when they come within a lattice spacing

@@ -512,14 +512,14 @@ def _cmd_render(args) -> int:
 
 def _cmd_analyze(args) -> int:
 
-    from . import analysis, outputs
+    from . import analysis, figures, outputs
 
     out = Path(args.output)
     if not (out / outputs.SUMMARY).exists():
         raise SceneError(f"'{out}' is not the output folder of a run (no {outputs.SUMMARY})")
     result = analysis.jeffery(out, args.body)
     outputs.write_json(out / "jeffery.json", result)
-    plots = analysis.plot_jeffery(out, args.body)
+    plots = figures.plot_jeffery(out, args.body)
     if result["period_measured"] is None:
         print(
             f"body {args.body}: no complete half period yet (analytic period "

@@ -26,6 +26,7 @@ from pathlib import Path
 
 from . import _env, outputs
 from .errors import DamagedOutputError, LammpsRunError, OutputWriteError, SetupError
+from .theory import shear_rate
 
 RUN_MARKER = "# ---- run\n"
 #: about this many progress updates per run (chunks of steps; identical on every rank)
@@ -676,7 +677,7 @@ def _summarize(
     if raw_rheology.exists():
         box, walls = job["box"], job["wall_velocity"]
         area = (box[0][1] - box[0][0]) * (box[1][1] - box[1][0])
-        shear = (walls["top"][0] - walls["bottom"][0]) / job["height"]
+        shear = shear_rate(walls["top"], walls["bottom"], job["height"])
         derived(
             outputs.RHEOLOGY,
             lambda: outputs.write_rheology_csv(

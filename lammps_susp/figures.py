@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import analysis, kernel, outputs, style
+from . import analysis, kernel, outputs, style, theory
 from .dump import Dump
 from .errors import SuspError
 
@@ -118,6 +118,41 @@ def plot_profile(out: Path, formats=("png",), n_times: int = 6) -> list[Path]:
         ax.set_ylim(0.0, 1.0)
         ax.legend(handles=handles, fontsize=6, loc="best")
         return style.save(fig, out, "profile", formats)
+
+
+def plot_jeffery(out: str | Path, body: int = 1, formats=("png",)) -> list[Path]:
+    """phi(t) and dphi/dt against phi over Jeffery's curves (paper, Fig. 7):
+    ``jeffery_angle_bodyN`` and ``jeffery_rate_bodyN`` in each of ``formats``."""
+    out = Path(out)
+    _, _, gamma, r_e, _, t, phi = analysis.orbit(out, body)
+
+    def save(draw, xlabel: str, ylabel: str, name: str) -> list[Path]:
+        with style.applied():
+            fig, ax = style.figure()
+            draw(ax)
+            ax.set_xlabel(xlabel)
+            ax.set_ylabel(ylabel)
+            ax.legend()
+            return style.save(fig, out, f"{name}_body{body}", formats)
+
+    def angle(ax):
+        ax.plot(t, phi, "o-", ms=2.5, lw=0.8, label="simulation")
+        # Jeffery's solution through the simulated start angle
+        t_fine = np.linspace(0.0, t.max(), 400)
+        shift = np.arctan(np.tan(phi[0]) / r_e) * (r_e + 1.0 / r_e) / gamma
+        exact = theory.jeffery_angle(t_fine + shift, r_e, gamma)
+        exact += phi[0] - theory.jeffery_angle(np.array([shift]), r_e, gamma)[0]
+        ax.plot(t_fine, exact, "k--", label=f"Jeffery, $r_e$ = {r_e:.3g}")
+
+    def rate(ax):
+        ax.plot(np.mod(phi, np.pi), analysis.rotation_rate(t, phi), "o", ms=2.5, label="simulation")
+        grid = np.linspace(0.0, np.pi, 200)
+        ax.plot(grid, theory.jeffery_rate(grid, r_e, gamma), "k-", label="Jeffery, eq. 27")
+
+    return [
+        *save(angle, "t [s]", r"$\varphi$ [rad]", "jeffery_angle"),
+        *save(rate, r"$\varphi$ mod $\pi$ [rad]", r"d$\varphi$/dt [1/s]", "jeffery_rate"),
+    ]
 
 
 def plot_body_heights(out: Path, formats=("png",)) -> list[Path]:
@@ -801,7 +836,7 @@ def plot_all(
             paths += draw(out, formats)
             bar.update(1)
         for index in jeffery_bodies:
-            paths += analysis.plot_jeffery(out, index, formats=formats)
+            paths += plot_jeffery(out, index, formats=formats)
             bar.update(2)
     paths += plot_fields(out, formats, times, quantity, progress=progress)
     if movie:
@@ -809,3 +844,63 @@ def plot_all(
     if vtk:
         paths.append(write_vtk(out, jobs=jobs, progress=progress))
     return paths
+
+
+def plot_study_resolution(out: Path, rows: list[dict], key: str, order: float | None) -> None:
+    """A resolution study's error against wall time and against resolution (log-log):
+    ``study_error_vs_time`` and ``study_error_vs_resolution``."""
+    good = [r for r in rows if r[key] is not None]
+    if not good:
+        return
+    label = "|period error| [-]" if key == "period_rel_error" else "max $|v_x$ error$|/U$ [-]"
+    for x_key, name, xlabel in (
+        ("wall_time_s", "study_error_vs_time", "wall time [s]"),
+        ("resolution", "study_error_vs_resolution", "particles across H [-]"),
+    ):
+        with style.applied():
+            fig, ax = style.figure()
+            x = [r[x_key] for r in good]
+            y = [abs(r[key]) for r in good]
+            ax.loglog(x, y, "o-")
+            for r, xi, yi in zip(good, x, y):
+                ax.annotate(
+                    str(r["resolution"]),
+                    (xi, yi),
+                    textcoords="offset points",
+                    xytext=(4, 4),
+                    fontsize=7,
+                )
+            ax.set_xlabel(xlabel)
+            ax.set_ylabel(label)
+            if order is not None:
+                ax.set_title(f"observed order {order:.2f}")
+            style.save(fig, out, name, ("png",))
+
+
+def plot_study_box(
+    out: Path, rows: list[dict], scales: list[float], key: str, fit: dict | None
+) -> None:
+    """A box study's error against (H/H0)^-BOX_EXPONENT with its extrapolation to an
+    unbounded box: ``study_error_vs_box``."""
+    from .study import BOX_EXPONENT
+
+    good = [(s, r) for s, r in zip(scales, rows) if r[key] is not None]
+    if not good:
+        return
+    with style.applied():
+        fig, ax = style.figure()
+        x = [s**-BOX_EXPONENT for s, _ in good]
+        y = [100.0 * r[key] for _, r in good]
+        ax.plot(x, y, "o", label="runs")
+        if fit is not None:
+            grid = np.linspace(0.0, max(x), 50)
+            ax.plot(
+                grid,
+                100.0 * (fit["error_unbounded"] + fit["coefficient"] * grid),
+                "k--",
+                label=f"fit, unbounded {100.0 * fit['error_unbounded']:+.2f} %",
+            )
+        ax.set_xlabel(f"(H/H$_0$)$^{{-{BOX_EXPONENT:g}}}$ [-]")
+        ax.set_ylabel("period error [%]" if key == "period_rel_error" else "error [%]")
+        ax.legend()
+        style.save(fig, out, "study_error_vs_box", ("png",))

@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import _env, analysis, outputs
+from . import _env, analysis, figures, outputs
 from .errors import LammpsRunError, SuspError
 from .plan import prepare
 from .runner import run
@@ -292,11 +292,11 @@ def study(
         # spacings, so the actual ratio, not the nominal scale)
         scales = [r["height"] / base.domain.height for r in rows]
         result["box_extrapolation"] = extrapolate_to_unbounded(scales, [r[key] for r in rows])
-        _plot_box(out, rows, scales, key, result["box_extrapolation"])
+        figures.plot_study_box(out, rows, scales, key, result["box_extrapolation"])
     else:
         order = convergence_order([r["resolution"] for r in rows], [r[key] for r in rows])
         result["convergence_order"] = order
-        _plot(out, rows, key, order)
+        figures.plot_study_resolution(out, rows, key, order)
     outputs.write_json(out / "study.json", result)
     return result
 
@@ -327,62 +327,6 @@ def _run_in_subprocess(
             f"case at resolution {resolution} failed: "
             f"{proc.stderr.strip().splitlines()[-1] if proc.stderr else ''}"
         )
-
-
-def _plot(out: Path, rows: list[dict], key: str, order: float | None) -> None:
-    from . import style
-
-    good = [r for r in rows if r[key] is not None]
-    if not good:
-        return
-    label = "|period error| [-]" if key == "period_rel_error" else "max $|v_x$ error$|/U$ [-]"
-    for x_key, name, xlabel in (
-        ("wall_time_s", "study_error_vs_time", "wall time [s]"),
-        ("resolution", "study_error_vs_resolution", "particles across H [-]"),
-    ):
-        with style.applied():
-            fig, ax = style.figure()
-            x = [r[x_key] for r in good]
-            y = [abs(r[key]) for r in good]
-            ax.loglog(x, y, "o-")
-            for r, xi, yi in zip(good, x, y):
-                ax.annotate(
-                    str(r["resolution"]),
-                    (xi, yi),
-                    textcoords="offset points",
-                    xytext=(4, 4),
-                    fontsize=7,
-                )
-            ax.set_xlabel(xlabel)
-            ax.set_ylabel(label)
-            if order is not None:
-                ax.set_title(f"observed order {order:.2f}")
-            style.save(fig, out, name, ("png",))
-
-
-def _plot_box(out: Path, rows: list[dict], scales: list[float], key: str, fit: dict | None) -> None:
-    from . import style
-
-    good = [(s, r) for s, r in zip(scales, rows) if r[key] is not None]
-    if not good:
-        return
-    with style.applied():
-        fig, ax = style.figure()
-        x = [s**-BOX_EXPONENT for s, _ in good]
-        y = [100.0 * r[key] for _, r in good]
-        ax.plot(x, y, "o", label="runs")
-        if fit is not None:
-            grid = np.linspace(0.0, max(x), 50)
-            ax.plot(
-                grid,
-                100.0 * (fit["error_unbounded"] + fit["coefficient"] * grid),
-                "k--",
-                label=f"fit, unbounded {100.0 * fit['error_unbounded']:+.2f} %",
-            )
-        ax.set_xlabel(f"(H/H$_0$)$^{{-{BOX_EXPONENT:g}}}$ [-]")
-        ax.set_ylabel("period error [%]" if key == "period_rel_error" else "error [%]")
-        ax.legend()
-        style.save(fig, out, "study_error_vs_box", ("png",))
 
 
 def format_result(result: dict) -> str:

@@ -76,6 +76,12 @@ def poiseuille_centreline(height: float, nu: float, accel: float) -> float:
     return accel * height**2 / (8.0 * nu)
 
 
+def shear_rate(top, bottom, height: float) -> float:
+    """gamma_dot = (U_top - U_bottom)/H along x [1/s] of walls moving at the velocities
+    ``top`` and ``bottom`` (vectors) a height H apart."""
+    return (top[0] - bottom[0]) / height
+
+
 def jeffery_period(aspect_ratio: float, shear_rate: float) -> float:
     """Full Jeffery period T = 2 pi/gamma_dot (r_e + 1/r_e) [s] (eq. 28)."""
     return 2.0 * np.pi / shear_rate * (aspect_ratio + 1.0 / aspect_ratio)
