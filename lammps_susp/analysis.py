@@ -11,6 +11,7 @@ import numpy as np
 import pandas as pd
 
 from . import outputs, theory
+from .orientation import rotate
 from .errors import DamagedOutputError, SuspError
 from .quoting import shown
 
@@ -222,7 +223,7 @@ def surface_point(out: str | Path, point, body: int = 1) -> pd.DataFrame:
     traj = body_trajectory(out, body)
     q = traj[["qw", "qx", "qy", "qz"]].to_numpy()
     p = np.broadcast_to(np.asarray(point, dtype=float), (len(traj), 3))
-    x = traj[["x", "y", "z"]].to_numpy() + outputs.rotate(q, p)
+    x = traj[["x", "y", "z"]].to_numpy() + rotate(q, p)
     return pd.DataFrame({"time": traj.time, "x": x[:, 0], "y": x[:, 1], "z": x[:, 2]})
 
 
@@ -388,7 +389,7 @@ def surface_standoff(
         d[:, :2] -= lengths * np.round(d[:, :2] / lengths)
         near = np.linalg.norm(d, axis=1) < a + b + 3 * dx
         conj = q * np.array([1.0, -1.0, -1.0, -1.0])
-        p_body = outputs.rotate(np.broadcast_to(conj, (near.sum(), 4)), d[near])
+        p_body = rotate(np.broadcast_to(conj, (near.sum(), 4)), d[near])
         r = np.linalg.norm(p_body, axis=1)
         p_a = np.abs(p_body[:, 0])
         p_r = np.hypot(p_body[:, 1], p_body[:, 2])

@@ -35,6 +35,7 @@ import numpy as np
 from . import analysis, kernel, outputs, style, theory
 from .dump import Dump
 from .errors import SuspError
+from .orientation import rotation_matrix
 
 #: grid points per lattice spacing of the interpolated fields
 FIELD_POINTS_PER_SPACING = 2
@@ -248,12 +249,6 @@ class Field:
         return {"speed": self.speed, "vx": self.vx}[quantity]
 
 
-def _rotation(q) -> np.ndarray:
-    """Rotation matrix of a unit quaternion (w, x, y, z): columns are the body's axes."""
-    q = np.asarray(q, dtype=float)
-    return outputs.rotate(np.tile(q, (3, 1)), np.eye(3)).T
-
-
 def body_states(s: dict, bodies_df, time: float) -> list[dict]:
     """Each body's shape, geometric centre (wrapped into the box) and orientation at the
     bodies.csv row nearest to ``time``. The centre follows the centre of mass and the
@@ -265,8 +260,8 @@ def body_states(s: dict, bodies_df, time: float) -> list[dict]:
         if rows.empty:
             continue
         row = rows.iloc[int(np.argmin(np.abs(rows.time.to_numpy() - time)))]
-        rot = _rotation(row[["qw", "qx", "qy", "qz"]].to_numpy(dtype=float))
-        rot0 = _rotation(b["orientation"])
+        rot = rotation_matrix(row[["qw", "qx", "qy", "qz"]].to_numpy(dtype=float))
+        rot0 = rotation_matrix(b["orientation"])
         com0 = np.asarray(b.get("center_of_mass", b.get("center", [0, 0, 0])), dtype=float)
         offset = rot0.T @ (np.asarray(b.get("center", com0), dtype=float) - com0)
         centre = row[["x", "y", "z"]].to_numpy(dtype=float) + rot @ offset

@@ -16,6 +16,7 @@ import numpy as np
 
 from .errors import SceneError
 from .kernel import SUPPORT_FACTOR, WALL_LAYERS, lattice_number_density
+from .orientation import rotation_matrix
 from .scene import Body, Scene
 
 #: fluid sites closer than this (in lattice spacings) to a body particle are removed: lattice
@@ -29,18 +30,6 @@ MIN_GAP = 1.0
 #: lattice sites (bodies) or candidate sites (fluid removal) handled at once: bounds the
 #: memory of building a large body (about 150 bytes per site at a time)
 CHUNK_SITES = 1 << 19
-
-
-def rotation_matrix(q) -> np.ndarray:
-    """Rotation matrix of the unit quaternion (w, x, y, z)."""
-    w, x, y, z = q
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-        ]
-    )
 
 
 @dataclass(frozen=True, eq=False)
@@ -282,9 +271,7 @@ def _clear(candidate, bodies, geo: Geometry) -> bool:
     if z.min() - 0.5 * dx < need or geo.height - z.max() - 0.5 * dx < need:
         return False
     lengths = np.array([geo.lx, geo.ly, np.inf])
-    return all(
-        min_distance(candidate.unwrapped, b.unwrapped, lengths) - dx >= need for b in bodies
-    )
+    return all(min_distance(candidate.unwrapped, b.unwrapped, lengths) - dx >= need for b in bodies)
 
 
 def body_particles(body: Body, geo: Geometry, source: str) -> BodyGeometry:

@@ -43,6 +43,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import DamagedOutputError, OutputExistsError, OutputPathError, OutputWriteError
+from .orientation import BodyOrientations, rotate
 from .quoting import output_folder_value, shown
 
 INPUT = "input.lmp"
@@ -801,43 +802,14 @@ def read_dump_local(path: Path) -> list[tuple[int, list[str], np.ndarray]]:
     return frames
 
 
-def quaternion_multiply(p: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Hamilton product of quaternions (w, x, y, z), broadcasting over leading axes."""
-    w1, x1, y1, z1 = np.moveaxis(p, -1, 0)
-    w2, x2, y2, z2 = np.moveaxis(q, -1, 0)
-    return np.stack(
-        [
-            w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
-            w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
-            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
-            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
-        ],
-        axis=-1,
-    )
-
-
-def rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Rotate vector v by unit quaternion q (w, x, y, z)."""
-    qv = np.concatenate([np.zeros(v.shape[:-1] + (1,)), v], axis=-1)
-    conj = q * np.array([1.0, -1.0, -1.0, -1.0])
-    return quaternion_multiply(quaternion_multiply(q, qv), conj)[..., 1:]
-
-
 def write_bodies_csv(raw: Path, out: Path, dt: float, orientations: dict[int, list]) -> int:
-    """bodies.lammps -> bodies.csv; returns the number of output times.
-
-    LAMMPS's quaternion turns the principal axes of a body's inertia into the lab frame; the
-    scene's orientation turns the body's own axes (a, b, c) into it. The body's orientation
-    at time t is q_lammps(t) q_lammps(t0)^-1 q_body(t0): the rotation since an anchor time
-    t0 applied to the body's orientation then, first the start and the scene's orientation.
-    A resumed run builds its bodies anew and may pick other principal axes; it writes the
-    restart step's frame once more, and that repeated frame becomes the new anchor.
+    """bodies.lammps -> bodies.csv; returns the number of output times. Each body's own
+    orientation (q, its a-axis and the axis's angles) follows from LAMMPS's quaternions and
+    the scene's ``orientations`` (:class:`lammps_susp.orientation.BodyOrientations`); a
+    resumed run's repeated frame re-anchors them and is not written again.
     """
     frames = read_dump_local(raw)
-    conj = np.array([1.0, -1.0, -1.0, -1.0])
-    anchor_lammps: dict[int, np.ndarray] = {}
-    anchor_body = {k: np.asarray(q, dtype=float) for k, q in orientations.items()}
-    current: dict[int, np.ndarray] = {}
+    tracked = BodyOrientations(orientations)
     written, previous_step = 0, None
     with replacing(out, newline="") as handle:
         writer = csv.writer(handle)
@@ -878,14 +850,9 @@ def write_bodies_csv(raw: Path, out: Path, dt: float, orientations: dict[int, li
                 body = int(row[col["body"]])
                 q = np.array([row[col[k]] for k in ("qw", "qx", "qy", "qz")])
                 if repeated:  # a resumed run's new principal axes: re-anchor, write nothing
-                    anchor_lammps[body], anchor_body[body] = q, current[body]
+                    tracked.reanchor(body, q)
                     continue
-                q0 = anchor_lammps.setdefault(body, q)
-                q_body = quaternion_multiply(quaternion_multiply(q, q0 * conj), anchor_body[body])
-                q_body /= np.linalg.norm(q_body)
-                if q_body[0] < 0.0:
-                    q_body = -q_body
-                current[body] = q_body
+                q_body = tracked.update(body, q)
                 axis = rotate(q_body, np.array([1.0, 0.0, 0.0]))
                 theta = float(np.arccos(np.clip(axis[1], -1.0, 1.0)))
                 phi = float(np.arctan2(axis[0], axis[2]))

@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 
 from lammps_susp import SceneError, analysis, run, scene_from_dict
-from lammps_susp.geometry import rotation_matrix
+from lammps_susp.orientation import rotation_matrix
 from lammps_susp.plan import prepare
 from lammps_susp.render import render_input
 from lammps_susp.scene import quaternion_from_angles

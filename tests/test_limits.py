@@ -12,7 +12,8 @@ import pytest
 from helpers import BASE, modified, run_cli
 from lammps_susp import SceneError, limits, scene_from_dict
 from lammps_susp.check import assess
-from lammps_susp.geometry import body_particles, build_geometry, rotation_matrix
+from lammps_susp.geometry import body_particles, build_geometry
+from lammps_susp.orientation import rotation_matrix
 from lammps_susp.plan import prepare
 
 
