@@ -28,10 +28,10 @@ variation, and the steps and run time. Settings that cannot be stable are refuse
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 from . import limits as guard
+from . import numerics
 from .errors import SceneError
 from .plan import Plan
 from .theory import shear_rate
@@ -146,16 +146,7 @@ def assess(plan: Plan, n_ranks: int = 1, kokkos: str | None = None) -> Report:
     rep.add("Mach number", f"{mach:.3g} (U = {num.reference_velocity:.4g} m/s)", "mach", mach)
 
     g = scene.body_force
-    v_start = max((math.hypot(*bg.body.velocity) for bg in geo.bodies), default=0.0)
-    delta = max(
-        max(
-            num.reference_velocity**2,
-            math.hypot(*g) * geo.height,
-            nu * num.reference_velocity / geo.height,
-        )
-        / num.sound_speed**2,
-        v_start / num.sound_speed,
-    )
+    delta = numerics.density_variation(scene, num.sound_speed)
     rep.add(
         "density variation",
         f"about {100 * delta:.3g} % (max(U^2, |g| H, nu U/H)/c^2, v_start/c)",
@@ -292,12 +283,8 @@ def _contact_checks_quiet(plan: Plan, rep: Report) -> None:
             approach = float(np.dot(va - vb, towards) / np.linalg.norm(towards))
             if approach > 0.0 and gap < 3.0 * dx:
                 radius = max(max(a.body.half_axes), max(b.body.half_axes))
-                c_lub = np.sqrt(
-                    3.0
-                    * num.viscosity
-                    * radius
-                    * approach
-                    / (2.0 * dx * dx * num.rest_density * 0.01)
+                c_lub = numerics.lubrication_sound_speed(
+                    num.viscosity, num.rest_density, radius, approach, dx
                 )
                 if c < c_lub:
                     rep.warnings.append(
@@ -311,15 +298,13 @@ def _contact_checks_quiet(plan: Plan, rep: Report) -> None:
         # fluid between them at gamma_dot (2 a) when they come within a lattice spacing
         radius = max(max(bg.body.half_axes) for bg in geo.bodies)
         v_rel = shear * 2.0 * radius
-        c_lub = np.sqrt(
-            3.0 * num.viscosity * radius * v_rel / (2.0 * dx * dx * num.rest_density * 0.01)
-        )
+        c_lub = numerics.lubrication_sound_speed(num.viscosity, num.rest_density, radius, v_rel, dx)
         rep.values["sound_speed_for_gaps"] = float(c_lub)
         if c < c_lub:
             rep.warnings.append(
                 f"bodies passing each other in the shear (at gamma_dot 2a = {v_rel:.3g} m/s) "
                 f"squeeze the fluid between them: its density may vary by "
-                f"~{100 * 0.01 * (c_lub / c) ** 2:.2g} % when they come within a lattice "
+                f"~{100 * numerics.DENSITY_VARIATION * (c_lub / c) ** 2:.2g} % when they come within a lattice "
                 f"spacing (c >= {c_lub:.3g} m/s keeps it within 1 %)"
             )
     contact = num.contact

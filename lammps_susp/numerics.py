@@ -128,22 +128,53 @@ def reference_velocity(scene: Scene) -> float:
     return max(wall, bodies) + g_parallel * scene.domain.height**2 / (8.0 * nu)
 
 
-def sound_speed(scene: Scene) -> tuple[float, str]:
-    """c from the scene, or the Morris criteria with a 1 % density variation."""
-    if scene.fluid.sound_speed is not None:
-        return scene.fluid.sound_speed, "given"
+#: the criterion of a body started at speed v: it asks c^2 ~ 1/delta^2, the others ~ 1/delta
+BODY_START = "body start ((v/delta)^2)"
+
+
+def sound_speed_criteria(scene: Scene, delta: float = DENSITY_VARIATION) -> dict[str, float]:
+    """c^2 [m^2/s^2] that each of Morris et al.'s criteria asks for the density to vary by
+    about ``delta``: the flow U^2/delta, a body force |g| H/delta, the viscous stresses
+    nu U/(H delta), and a body started at speed v, which pushes the fluid like a piston and
+    compresses it by v/c: (v/delta)^2."""
     u = reference_velocity(scene)
     nu = scene.fluid.viscosity / scene.fluid.density
     height = scene.domain.height
     g = math.hypot(*scene.body_force)
     v_start = max((math.hypot(*b.velocity) for b in scene.bodies), default=0.0)
-    candidates = {
-        "velocity (U^2/delta)": u * u / DENSITY_VARIATION,
-        "body force (|g| H/delta)": g * height / DENSITY_VARIATION,
-        "viscosity (nu U/(H delta))": nu * u / (height * DENSITY_VARIATION),
-        # a body started at speed v pushes the fluid like a piston: it compresses it by v/c
-        "body start ((v/delta)^2)": (v_start / DENSITY_VARIATION) ** 2,
+    return {
+        "velocity (U^2/delta)": u * u / delta,
+        "body force (|g| H/delta)": g * height / delta,
+        "viscosity (nu U/(H delta))": nu * u / (height * delta),
+        BODY_START: (v_start / delta) ** 2,
     }
+
+
+def density_variation(scene: Scene, c: float) -> float:
+    """The relative density variation the criteria of :func:`sound_speed_criteria` expect
+    at sound speed ``c``: max(U^2, |g| H, nu U/H)/c^2 and v/c for a body's start."""
+    at_one = sound_speed_criteria(scene, 1.0)
+    start = at_one.pop(BODY_START)
+    return max(max(at_one.values()) / c**2, math.sqrt(start) / c)
+
+
+def lubrication_sound_speed(
+    viscosity: float, rest_density: float, radius: float, speed: float, dx: float
+) -> float:
+    """c [m/s] that keeps the density within DENSITY_VARIATION in the gap of one lattice
+    spacing between bodies of radius ``radius`` approaching at ``speed``: the lubrication
+    pressure 3 mu a v/(2 dx^2) over rho c^2."""
+    return math.sqrt(
+        3.0 * viscosity * radius * speed / (2.0 * dx * dx * rest_density * DENSITY_VARIATION)
+    )
+
+
+def sound_speed(scene: Scene) -> tuple[float, str]:
+    """c from the scene, or the largest of :func:`sound_speed_criteria` at a 1 % density
+    variation (DENSITY_VARIATION)."""
+    if scene.fluid.sound_speed is not None:
+        return scene.fluid.sound_speed, "given"
+    candidates = sound_speed_criteria(scene)
     reason = max(candidates, key=candidates.get)
     if candidates[reason] <= 0.0:
         raise SceneError(
