@@ -446,17 +446,19 @@ def _run(args) -> int:
     from .check import assess, require_stable
     from .plan import prepare
     from .quoting import output_folder_value
-    from .runner import run
+    from .runner import run_checked
+    from .scene import load_scene
 
-    plan = prepare(args.scene or BUILTIN_SCENE)
+    scene = load_scene(args.scene or BUILTIN_SCENE)
     if args.resolution is not None:
         from .study import at_resolution
 
-        plan = prepare(at_resolution(plan.scene, args.resolution))
+        scene = at_resolution(scene, args.resolution)
     if args.box_scale is not None:
         from .study import at_box_scale
 
-        plan = prepare(at_box_scale(plan.scene, args.box_scale))
+        scene = at_box_scale(scene, args.box_scale)
+    plan = prepare(scene)
     report = assess(plan, args.np)
     require_stable(plan, report)
     for warning in report.warnings:
@@ -467,8 +469,9 @@ def _run(args) -> int:
         raise SceneError("--resume and --overwrite contradict each other: choose one")
     out = Path(args.output) if args.output else default_output(plan.scene.name)
     output_folder_value(out)  # a folder LAMMPS cannot name is refused before anything is written
-    result = run(
-        plan.scene,
+    result = run_checked(
+        plan,
+        report,
         out,
         np=args.np,
         threads=args.threads,

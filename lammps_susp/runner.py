@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from . import _env, driver, outputs
-from .check import assess, require_stable
+from .check import Report, assess, require_stable
 from .monitors import monitors
 from .errors import (
     DamagedOutputError,
@@ -161,6 +161,39 @@ def run(
     gets what the caller should be told (a resume from the older restart file; default:
     warnings.warn).
     """
+    build, gpus = _resources(np, threads, kokkos, gpus)
+    plan = prepare(scene)
+    report = assess(plan, np)
+    require_stable(plan, report)
+    return _launch(plan, report, out, build, gpus, np, threads, overwrite, progress, resume, warn)
+
+
+def run_checked(
+    plan: Plan,
+    report: Report,
+    out: str | Path,
+    *,
+    np: int = 1,
+    threads: int = 1,
+    overwrite: bool = False,
+    progress: bool = True,
+    resume: bool = False,
+    kokkos: bool | str | Path = False,
+    gpus: int | None = None,
+    warn=None,
+) -> RunResult:
+    """:func:`run` of a plan the caller has checked already (``report = assess(plan, np)``,
+    then ``require_stable(plan, report)``), so that a command that shows the check's
+    warnings itself checks once; the same arguments and errors as :func:`run`."""
+    build, gpus = _resources(np, threads, kokkos, gpus)
+    return _launch(plan, report, out, build, gpus, np, threads, overwrite, progress, resume, warn)
+
+
+def _resources(
+    np: int, threads: int, kokkos: bool | str | Path, gpus: int | None
+) -> tuple[Build | None, int | None]:
+    """The counts checked, and the KOKKOS build to run on (None: the wheel's LAMMPS) with
+    the GPUs per node it uses."""
     _whole(np, "MPI ranks")
     _whole(threads, "OpenMP threads")
     build = None
@@ -177,9 +210,23 @@ def run(
             )
         if build.gpu and gpus is None:
             gpus = 1
-    plan = prepare(scene)
-    report = assess(plan, np)
-    require_stable(plan, report)
+    return build, gpus
+
+
+def _launch(
+    plan: Plan,
+    report: Report,
+    out: str | Path,
+    build: Build | None,
+    gpus: int | None,
+    np: int,
+    threads: int,
+    overwrite: bool,
+    progress: bool,
+    resume: bool,
+    warn,
+) -> RunResult:
+    """Write the run's folder (or check the one to resume) and run LAMMPS on it."""
     out = Path(out)
     output_folder_value(out)  # a folder LAMMPS cannot name: refused before anything is written
     on_kokkos = build is not None

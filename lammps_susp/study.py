@@ -26,8 +26,9 @@ import numpy as np
 
 from . import _env, analysis, figures, outputs
 from .errors import LammpsRunError, SuspError
+from .check import assess, require_stable
 from .plan import prepare
-from .runner import run
+from .runner import run_checked
 from .scene import Scene, load_scene, scene_from_dict
 
 COLUMNS = [
@@ -244,8 +245,11 @@ def study(
         labels = [f"resolution {r}" for r in resolutions]
         folders = [Path(out) / f"res_{r}" for r in resolutions]
         resolution_of = resolutions
-    for case in cases:  # refuse bad resolutions or boxes before running anything
-        prepare(case)
+    # refuse bad or unstable resolutions or boxes before running anything
+    plans = [prepare(case) for case in cases]
+    reports = [assess(plan, np_per_case) for plan in plans]
+    for plan, report in zip(plans, reports):
+        require_stable(plan, report)
     out = Path(out)
     outputs.prepare_folder(out, overwrite)
 
@@ -261,7 +265,7 @@ def study(
                 box_scales[k] if box_scales else None,
             )
         else:
-            run(cases[k], folders[k], np=np_per_case, progress=progress)
+            run_checked(plans[k], reports[k], folders[k], np=np_per_case, progress=progress)
 
     if parallel > 1:
         with ThreadPoolExecutor(max_workers=parallel) as pool:
