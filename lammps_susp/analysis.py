@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import outputs, theory
+from . import outputs, rawfiles, theory
 from .orientation import rotate
 from .errors import DamagedOutputError, SuspError
 from .quoting import shown
@@ -65,7 +65,7 @@ def profile(out: str | Path) -> pd.DataFrame:
 
 
 def _dump_columns(path: Path) -> list[str]:
-    return outputs.check_dump(path)
+    return rawfiles.check_dump(path)
 
 
 def particles(out: str | Path):

@@ -1,8 +1,8 @@
 """Drive one LAMMPS run from a prepared output folder (``input.lmp`` + ``job.json``).
 
 Runs on every MPI rank the same way (``python -m lammps_susp.driver OUT`` under mpirun, or
-in-process for one rank); rank 0 shows the progress and writes ``profile.csv`` and
-``summary.json``. The run is split into chunks of steps so that progress can be shown and
+in-process for one rank); rank 0 shows the progress and, after the run, has the outputs
+layer (:func:`lammps_susp.rawfiles.convert`) make the CSV files and writes ``summary.json``. The run is split into chunks of steps so that progress can be shown and
 the monitors checked; dumps and averages are keyed on the timestep, so chunking changes no
 result. SIGINT or SIGTERM end it at the next output step (StopRequests, fix susp/stop).
 
@@ -24,9 +24,8 @@ import threading
 import time
 from pathlib import Path
 
-from . import _env, outputs
+from . import _env, outputs, rawfiles
 from .errors import DamagedOutputError, LammpsRunError, OutputWriteError, SetupError
-from .theory import shear_rate
 
 RUN_MARKER = "# ---- run\n"
 #: about this many progress updates per run (chunks of steps; identical on every rank)
@@ -266,26 +265,6 @@ def split_restart(text: str) -> tuple[str, str]:
     return text[: match.end()], text[match.end() :]
 
 
-def cut_back(out: Path, step: int) -> None:
-    """Cut the outputs written after the restart step ``step`` (rank 0), all checked first.
-
-    The particle dump and the slab profile (fix ave/chunk, one sample per output) are cut
-    before the restart step, which the resumed run writes again when it starts; the wall
-    forces (fix ave/time, averaged over the interval that ends at an output) after it. The
-    bodies' dump keeps the restart step, so that it holds that frame twice: the bodies are
-    built anew, and the repeated frame lets bodies.csv carry their orientation across. A
-    tail cut short by the interruption goes too; a damaged frame before the cut is refused
-    (DamagedOutputError), with nothing cut."""
-    cuts = [
-        (out / outputs.DUMP, outputs.dump_cut(out / outputs.DUMP, step)),
-        (out / outputs.BODIES_RAW, outputs.dump_cut(out / outputs.BODIES_RAW, step + 1)),
-        (out / outputs.PROFILE_RAW, outputs.averages_cut(out / outputs.PROFILE_RAW, step - 1)),
-        (out / outputs.RHEOLOGY_RAW, outputs.averages_cut(out / outputs.RHEOLOGY_RAW, step)),
-    ]
-    for path, offset in cuts:
-        outputs.cut(path, offset)
-
-
 class _Restarts:
     """The two periodic restart files in turn, and progress.json naming the newest complete
     one and what each complete one holds (written by rank 0). Before a file is written
@@ -469,7 +448,7 @@ def _execute(
             failure = None
             if me == 0:
                 try:
-                    cut_back(out, state["step"])
+                    rawfiles.cut_back(out, state["step"])
                 except (DamagedOutputError, OutputWriteError) as err:
                     failure = err
             if agree_to_stop(lmp, me, failure is not None):
@@ -621,7 +600,7 @@ def _summarize(
     resume_from: dict | None = None,
     fallback: str | None = None,
 ) -> dict:
-    """summary.json, profile.csv, rheology.csv and bodies.csv (written by rank 0).
+    """summary.json (written by rank 0), after the CSV files (rawfiles.convert).
 
     A CSV that cannot be made (its raw file cut short, a full disk) is left as it was and
     named in the status, which is then no longer "ok"; so is a summary.json that cannot be
@@ -653,44 +632,9 @@ def _summarize(
         summary["resume_fallback"] = fallback
     if lmp.extract_setting("world_rank") != 0:
         return summary
-    problems: dict[str, list[str]] = {}  # why -> the files it kept from being written
-
-    def derived(name: str, make) -> None:
-        try:
-            make()
-        except OutputWriteError as err:
-            problems.setdefault(f"cannot be written: {getattr(err, 'reason', err)}", []).append(
-                name
-            )
-        except DamagedOutputError as err:
-            problems.setdefault(f"not made: {err}", []).append(name)
-
-    raw = out / outputs.PROFILE_RAW
-    if raw.exists():
-        derived(
-            outputs.PROFILE,
-            lambda: summary.__setitem__(
-                "n_outputs", outputs.write_profile_csv(raw, out / outputs.PROFILE, dt)
-            ),
-        )
-    raw_rheology = out / outputs.RHEOLOGY_RAW
-    if raw_rheology.exists():
-        box, walls = job["box"], job["wall_velocity"]
-        area = (box[0][1] - box[0][0]) * (box[1][1] - box[1][0])
-        shear = shear_rate(walls["top"], walls["bottom"], job["height"])
-        derived(
-            outputs.RHEOLOGY,
-            lambda: outputs.write_rheology_csv(
-                raw_rheology, out / outputs.RHEOLOGY, dt, area, shear, job["viscosity"]
-            ),
-        )
-    raw_bodies = out / outputs.BODIES_RAW
-    if raw_bodies.exists() and job.get("bodies"):
-        orientations = {b["index"]: b["orientation"] for b in job["bodies"]}
-        derived(
-            outputs.BODIES,
-            lambda: outputs.write_bodies_csv(raw_bodies, out / outputs.BODIES, dt, orientations),
-        )
+    n_outputs, problems = rawfiles.convert(out, job)
+    if n_outputs is not None:
+        summary["n_outputs"] = n_outputs
     if problems:
         text = "; ".join(f"{', '.join(names)} {why}" for why, names in problems.items())
         summary["status"] = (

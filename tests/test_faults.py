@@ -26,7 +26,7 @@ import pandas as pd
 import pytest
 
 from helpers import cli_command, run_cli
-from lammps_susp import outputs
+from lammps_susp import outputs, rawfiles
 from lammps_susp.driver import chunk_length
 from lammps_susp.errors import DamagedOutputError, OutputExistsError, SceneError
 from lammps_susp.runner import lammps_reads_restart
@@ -558,17 +558,17 @@ def test_cutting_back_keeps_complete_records_and_drops_a_cut_tail(tmp_path):
     whole = frame.format(0) + frame.format(10) + frame.format(20)
     for tail in ("", frame.format(30)[:-3], frame.format(30)[:17], "ITEM: TIM"):
         dump.write_text(whole + tail)
-        assert outputs.dump_cut(dump, 20) == len(frame.format(0) + frame.format(10))
-        assert outputs.dump_cut(dump, 99) == (None if not tail else len(whole))
+        assert rawfiles.dump_cut(dump, 20) == len(frame.format(0) + frame.format(10))
+        assert rawfiles.dump_cut(dump, 99) == (None if not tail else len(whole))
     chunks = tmp_path / "p.lammps"
     head = "# Chunk-averaged data for fix p\n# Timestep Number-of-chunks\n"
     block = "{} 2 10\n  1 0.1 5 0.5\n  2 0.2 5 0.25\n"
     chunks.write_text(head + block.format(0) + block.format(10) + block.format(20)[:-9])
-    assert outputs.averages_cut(chunks, 10) == len(head + block.format(0) + block.format(10))
-    assert outputs.averages_cut(chunks, 0) == len(head + block.format(0))
+    assert rawfiles.averages_cut(chunks, 10) == len(head + block.format(0) + block.format(10))
+    assert rawfiles.averages_cut(chunks, 0) == len(head + block.format(0))
     rows = tmp_path / "r.lammps"
     rows.write_text("# Time-averaged data\n0 1.0 2.0\n10 1.5 2.5\n20 1.")
-    assert outputs.averages_cut(rows, 10) == len("# Time-averaged data\n0 1.0 2.0\n10 1.5 2.5\n")
+    assert rawfiles.averages_cut(rows, 10) == len("# Time-averaged data\n0 1.0 2.0\n10 1.5 2.5\n")
 
 
 def test_overwrite_removes_derived_files_or_refuses(tmp_path):

@@ -20,7 +20,15 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from helpers import BASE, modified, run_cli
-from lammps_susp import SceneError, SuspError, analysis, load_scene, outputs, scene_from_dict
+from lammps_susp import (
+    SceneError,
+    SuspError,
+    analysis,
+    load_scene,
+    outputs,
+    rawfiles,
+    scene_from_dict,
+)
 from lammps_susp.check import assess
 from lammps_susp.errors import DamagedOutputError, OutputPathError
 from lammps_susp.plan import prepare
@@ -556,7 +564,7 @@ def test_empty_or_truncated_particle_dump(tmp_path, text, message):
 def test_truncated_raw_outputs(tmp_path, name, text, message):
     path = tmp_path / name
     path.write_text(text)
-    reader = outputs.read_chunk_file if name == outputs.PROFILE_RAW else outputs.read_dump_local
+    reader = rawfiles.read_chunk_file if name == outputs.PROFILE_RAW else rawfiles.read_dump_local
     with pytest.raises(DamagedOutputError) as info:
         reader(path)
     assert str(info.value).startswith(str(path)) and message in str(info.value)
