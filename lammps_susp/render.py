@@ -187,12 +187,11 @@ def render_input(
     """
     name = "suspension.lmp.j2" if plan.geometry.bodies else "channel.lmp.j2"
     template = _environment().get_template(name)
-    text = template.render(
-        {**context(plan, kokkos), "resume": resume, "file_mode": "append" if resume else "file"}
+    return template.render(
+        {
+            **context(plan, kokkos),
+            "resume": resume,
+            "file_mode": "append" if resume else "file",
+            "include_run": include_run,
+        }
     )
-    if not include_run:
-        head, sep, _ = text.rpartition("# ---- run\n")
-        if not sep:
-            raise RuntimeError("template has no '# ---- run' section")
-        text = head
-    return text
