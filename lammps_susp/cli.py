@@ -8,6 +8,7 @@ SIGTERM (the run stops cleanly and resumes). Errors are one line, never a traceb
 from __future__ import annotations
 
 import argparse
+import logging
 import os
 import sys
 from pathlib import Path
@@ -679,6 +680,8 @@ def _one_line(err: Exception) -> str:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    # the library's messages (logging): progress and notes, one plain line each on stderr
+    logging.basicConfig(level=logging.INFO, format="%(message)s", stream=sys.stderr)
     if args.command is None:
         parser.print_help()
         return 2

@@ -542,9 +542,7 @@ class _ProgressLog:
             tenth = 10 * k // n
             if tenth != self.last_tenth:
                 self.last_tenth = tenth
-                print(
-                    f"{self.label}: {k}/{n} steps ({100 * k // n} %)", file=sys.stderr, flush=True
-                )
+                log.info("%s: %d/%d steps (%d %%)", self.label, k, n, 100 * k // n)
 
     def close(self) -> None:
         if self.bar is not None:
@@ -915,7 +913,7 @@ def _run_parallel(
                 tmp.close()
                 done += 1
                 if progress:
-                    print(f"plugin: {done}/{len(jobs)} files", file=sys.stderr, flush=True)
+                    log.info("plugin: %d/%d files", done, len(jobs))
                 if proc.returncode != 0:
                     failed = cmd
             time.sleep(0.2)

@@ -16,9 +16,9 @@ from __future__ import annotations
 
 import copy
 import csv
+import logging
 import math
 import subprocess
-import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
@@ -30,6 +30,8 @@ from .check import assess, require_stable
 from .plan import prepare
 from .runner import run_checked
 from .scene import Scene, load_scene, scene_from_dict
+
+log = logging.getLogger(__name__)
 
 COLUMNS = [
     "resolution",
@@ -255,7 +257,7 @@ def study(
 
     def one(k: int) -> None:
         if progress:
-            print(f"study: case {k + 1}/{len(cases)}, {labels[k]}", file=sys.stderr, flush=True)
+            log.info("study: case %d/%d, %s", k + 1, len(cases), labels[k])
         if parallel > 1:  # side by side: each case in its own process
             _run_in_subprocess(
                 scene,
