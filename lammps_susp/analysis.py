@@ -6,6 +6,7 @@ Works on an output folder (see :mod:`lammps_susp.outputs`) and knows nothing of 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import cast
 
 import numpy as np
 import pandas as pd
@@ -189,7 +190,7 @@ def profile_vs_theory(out: str | Path) -> pd.DataFrame:
     df = profile(out)
     exact = np.empty(len(df))
     for t, rows in df.groupby("time").groups.items():
-        exact[np.asarray(rows)] = channel_theory(df.loc[rows, "z"].to_numpy(), t, s)
+        exact[np.asarray(rows)] = channel_theory(df.loc[rows, "z"].to_numpy(), cast(float, t), s)
     df = df.assign(vx_exact=exact, error=df["vx"] - exact)
     df.attrs["reference"] = reference_label(s)
     df.attrs["exact"] = not s.get("bodies")
@@ -377,7 +378,9 @@ def surface_standoff(
     lengths = np.array([s["box"][0][1] - s["box"][0][0], s["box"][1][1] - s["box"][1][0]])
     cos_cone = np.cos(np.radians(cone_deg))
     sin_band = np.sin(np.radians(cone_deg))
-    axis_d, equator_d, table = [], [], []
+    axis_d: list[float] = []
+    equator_d: list[float] = []
+    table: list[list] = []
     for ts in u.trajectory:
         if ts.time < start - 1e-9:
             continue
@@ -396,13 +399,13 @@ def surface_standoff(
         scale = np.hypot(p_a / a, p_r / b)
         beyond = r * (1.0 - 1.0 / scale) / dx
         cos_axis = p_a / np.maximum(r, 1e-300)
-        row = [float(ts.time)]
+        frame_row: list[float | None] = [float(ts.time)]
         for mask, store in ((cos_axis >= cos_cone, axis_d), (cos_axis <= sin_band, equator_d)):
             value = float(beyond[mask].min()) if mask.any() else None
             if value is not None:
                 store.append(value)
-            row.append(value)
-        table.append(row)
+            frame_row.append(value)
+        table.append(frame_row)
     return {
         "axis": float(np.mean(axis_d)) if axis_d else None,
         "equator": float(np.mean(equator_d)) if equator_d else None,

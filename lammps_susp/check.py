@@ -322,16 +322,16 @@ def _contact_checks_quiet(plan: Plan, rep: Report) -> None:
         "contact_speed",
         v_c,
     )
-    a, b = (geo.bodies[k].body.label for k in pair)
+    label_a, label_b = (geo.bodies[k].body.label for k in pair)
     if v_c > 0.5 * c:
         rep.refusals.append(
-            f"the contact energy between {a} and {b} at their starting gap would move them at "
+            f"the contact energy between {label_a} and {label_b} at their starting gap would move them at "
             f"{v_c:.3g} m/s, more than 0.5 c = {0.5 * c:.3g} m/s: lower [contact] f0 or start "
             "them further apart"
         )
     elif v_c > 0.03 * c:
         rep.warnings.append(
-            f"the contact energy between {a} and {b} at their starting gap "
+            f"the contact energy between {label_a} and {label_b} at their starting gap "
             f"would move them at {v_c:.3g} m/s = {100 * v_c / c:.2g} % of c"
         )
 

@@ -484,12 +484,13 @@ def _run(args) -> int:
         warn=lambda text: print(f"lammps-susp: warning: {_one_line(text)}", file=sys.stderr),
     )
     s = result.summary
+    kk = s.get("kokkos")
     on = (
         ""
-        if not s.get("kokkos")
+        if not kk
         else (
-            f" on KOKKOS {s['kokkos']['backend']}"
-            + (f", {s['kokkos']['gpus']} GPU(s) per node" if s["kokkos"].get("gpus") else "")
+            f" on KOKKOS {kk['backend']}"
+            + (f", {kk['gpus']} GPU(s) per node" if kk.get("gpus") else "")
         )
     )
     print(
@@ -669,7 +670,7 @@ def _cmd_info(_args) -> int:
         lmp.close()
 
 
-def _one_line(err: Exception) -> str:
+def _one_line(err: object) -> str:
     """An error message as one printable line: line breaks and other control characters
     (from a file name, say) escaped, bytes that are not UTF-8 shown as escapes."""
     text = str(err)

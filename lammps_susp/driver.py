@@ -23,6 +23,7 @@ import sys
 import threading
 import time
 from pathlib import Path
+from typing import cast
 
 from . import _env, outputs, rawfiles
 from .errors import DamagedOutputError, LammpsRunError, OutputWriteError, SetupError
@@ -185,7 +186,8 @@ class StopRequests:
             signal.set_wakeup_fd(self._old_fd)
             r, w = self._wakeup
             os.close(w)  # the thread reads the end of the pipe and returns
-            self._thread.join(timeout=5)
+            if self._thread is not None:
+                self._thread.join(timeout=5)
             os.close(r)
             self._wakeup = self._thread = None
         if self._stop_pipe is not None:
@@ -351,7 +353,7 @@ def execute(
     resume: bool = False,
     resume_from: str | None = None,
     stop: StopRequests | None = None,
-) -> dict:
+) -> outputs.Summary:
     """Run the job prepared in ``out``; returns the summary (also in summary.json).
 
     ``progress``: show a bar on stderr (rank 0 only). ``finalize_mpi``: end MPI when done
@@ -378,7 +380,7 @@ def _execute(
     resume: bool,
     resume_from: str | None,
     stop: StopRequests,
-) -> dict:
+) -> outputs.Summary:
     job = outputs.read_job(out)
 
     kokkos = job.get("kokkos")
@@ -418,6 +420,7 @@ def _execute(
         )
     stop.attach(lmp, at_once=ranks == 1)
     if resume:
+        assert state is not None
         setup_text = (out / outputs.RESUME_INPUT).read_text()
         done, wall_before = state["step"], state["wall_time_s"]
         lmp.command(f"log ${{out}}/{outputs.LOG} append")
@@ -443,6 +446,7 @@ def _execute(
                 f"{_env.PLUGIN_DIR}: {_env.PLUGIN_ADVICE}"
             )
         if resume:
+            assert state is not None
             head, rest = split_restart(setup_text)
             lmp.commands_string(head)  # the restart file reads: only now cut the outputs
             failure = None
@@ -591,7 +595,7 @@ def _start_time() -> int | None:
 
 def _summarize(
     out: Path,
-    job: dict,
+    job: outputs.Job,
     lmp,
     status: str,
     done: int,
@@ -599,33 +603,36 @@ def _summarize(
     loop_seconds: float,
     resume_from: dict | None = None,
     fallback: str | None = None,
-) -> dict:
+) -> outputs.Summary:
     """summary.json (written by rank 0), after the CSV files (rawfiles.convert).
 
     A CSV that cannot be made (its raw file cut short, a full disk) is left as it was and
     named in the status, which is then no longer "ok"; so is a summary.json that cannot be
     written (the summary is still returned)."""
     dt = job["dt"]
-    summary = {
-        "scene": job["scene"],
-        "status": status,
-        "n_particles": job["n_particles"],
-        "n_steps": done,
-        "n_steps_planned": job["n_steps"],
-        "dt": dt,
-        "end_time": done * dt,
-        "output_interval": job["output_interval"],
-        "wall_time_s": loop_seconds,
-        "atom_steps_per_s": natoms * done / loop_seconds if loop_seconds > 0 else 0.0,
-        "n_ranks": lmp.extract_setting("world_size"),
-        "lammps_version": str(lmp.version()),
-        "lammps_wheel": None if job.get("kokkos") else _env.lammps_wheel_version(),
-        **{
-            k: v
-            for k, v in job.items()
-            if k not in ("scene", "n_particles", "n_steps", "dt", "output_interval")
+    summary = cast(
+        outputs.Summary,
+        {
+            "scene": job["scene"],
+            "status": status,
+            "n_particles": job["n_particles"],
+            "n_steps": done,
+            "n_steps_planned": job["n_steps"],
+            "dt": dt,
+            "end_time": done * dt,
+            "output_interval": job["output_interval"],
+            "wall_time_s": loop_seconds,
+            "atom_steps_per_s": natoms * done / loop_seconds if loop_seconds > 0 else 0.0,
+            "n_ranks": lmp.extract_setting("world_size"),
+            "lammps_version": str(lmp.version()),
+            "lammps_wheel": None if job.get("kokkos") else _env.lammps_wheel_version(),
+            **{
+                k: v
+                for k, v in job.items()
+                if k not in ("scene", "n_particles", "n_steps", "dt", "output_interval")
+            },
         },
-    }
+    )
     if resume_from is not None:
         summary["resume_from"] = resume_from
     if fallback is not None:

@@ -31,7 +31,7 @@ class FrameInfo:
     step: int
     n_atoms: int
     columns: tuple[str, ...]
-    box: tuple[tuple[float, float], ...]
+    box: tuple[tuple[float, ...], ...]  #: (lo, hi) along x, y, z
     header_lines: int
 
 

@@ -1,5 +1,9 @@
 """The package's errors. A user's mistake is one of these; the CLI prints it as one line."""
 
+from __future__ import annotations
+
+from pathlib import Path
+
 
 class SuspError(Exception):
     """Base class of every error lammps-susp raises on purpose."""
@@ -42,6 +46,9 @@ class OutputWriteError(LammpsRunError):
     """A file of an output folder that could not be written (a full disk, a read-only or
     failing file system): the message names the file and the system's reason. The file's
     earlier content, if any, is left as it was (exit status 1)."""
+
+    path: Path | None = None  #: the file
+    reason: str | None = None  #: the system's reason
 
 
 class RunInterrupted(LammpsRunError):

@@ -27,6 +27,7 @@ written in each of the asked formats (png, pdf, svg):
 from __future__ import annotations
 
 import sys
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -212,12 +213,14 @@ class Section:
         if self.polygon is not None:
             x, y = self.polygon[:, 0], self.polygon[:, 1]
             return float(0.5 * abs(np.dot(x, np.roll(y, 1)) - np.dot(y, np.roll(x, 1))))
+        assert self.squares is not None  # a section is a polygon or squares
         return float(len(self.squares) * self.side**2)
 
     @property
     def centre(self) -> np.ndarray:
         if self.polygon is not None:
             return self.polygon[:-1].mean(axis=0)  # closed: the last point is the first
+        assert self.squares is not None
         return self.squares.mean(axis=0)
 
 
@@ -382,7 +385,7 @@ def field_planes(s: dict, states: list[dict]) -> list[tuple[str, str, float]]:
     centre and the x-y plane through the first's; without bodies the x-z plane at the box's
     centre and the x-y plane at z = 3/4 H (where the Couette flow moves)."""
     if states:
-        planes = []
+        planes: list[tuple[str, str, float]] = []
         for b in states:  # bodies on one plane share its figure, named after the first
             y = float(b["centre"][1])
             if not any(
@@ -515,6 +518,7 @@ def draw_field(
         interpolation="bilinear",
         aspect="equal",
     )
+    assert f.inside is not None  # slice_field gives every field its mask
     u = np.ma.masked_array(f.u, mask=np.ma.getmaskarray(f.u) | f.inside)
     v = np.ma.masked_array(f.v, mask=u.mask)
     if streamlines and np.ma.count(u) and float(np.ma.max(np.hypot(u, v))) > 0.0:
@@ -541,6 +545,7 @@ def draw_field(
                 zorder=3,
             )
         else:
+            assert sec.squares is not None
             for c in sec.squares:
                 ax.add_patch(
                     Rectangle(
@@ -814,7 +819,7 @@ def plot_all(
     if progress is None:
         progress = sys.stderr.isatty()
     s = analysis.summary(out)
-    line_figures = [plot_profile]
+    line_figures: list[Callable[[Path, tuple[str, ...]], list[Path]]] = [plot_profile]
     jeffery_bodies = []
     if s.get("bodies"):
         line_figures += [plot_body_heights, plot_surface_points]

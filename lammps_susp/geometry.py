@@ -214,7 +214,7 @@ def _place_populations(scene: Scene, geo: Geometry, placed: tuple) -> tuple:
         while (
             (n < pop.count)
             if pop.count is not None
-            else (volume < pop.volume_fraction * gap_volume)
+            else (volume < (pop.volume_fraction or 0.0) * gap_volume)
         ):
             values = {k: spec.sample(rng) for k, spec in pop.sizes.items()}
             half = (

@@ -34,6 +34,7 @@ import sys
 import tarfile
 import tempfile
 import time
+from typing import Any
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -123,13 +124,10 @@ class Build:
     @classmethod
     def from_json(cls, d: dict) -> "Build":
         paths = ("folder", "lmp", "library", "python_dir", "plugin")
-        return cls(
-            **{
-                k: (Path(v) if k in paths else v)
-                for k, v in d.items()
-                if k in cls.__dataclass_fields__
-            }
-        )
+        fields: dict[str, Any] = {
+            k: (Path(v) if k in paths else v) for k, v in d.items() if k in cls.__dataclass_fields__
+        }
+        return cls(**fields)
 
 
 def cache_root() -> Path:
@@ -281,9 +279,9 @@ def _check_tools(backend: str) -> dict:
             nvcc = None
     if missing:
         raise SetupError("cannot build LAMMPS with KOKKOS: missing " + "; ".join(missing))
-    tools = {
-        "cmake": _tool_version([cmake, "--version"]),
-        "cxx": _tool_version([cxx, "--version"]),
+    tools: dict[str, Any] = {
+        "cmake": _tool_version([str(cmake), "--version"]),
+        "cxx": _tool_version([str(cxx), "--version"]),
         "mpich": _env.mpich_version(),
     }
     if nvcc:
@@ -335,8 +333,8 @@ def _copy_lammps_tree(src: Path, dest: Path) -> None:
 
 def prepare_source(req: Request, dest: Path) -> None:
     """LAMMPS with Kokkos as lib/kokkos in dest, patched and pruned as needed."""
-    with tempfile.TemporaryDirectory(dir=dest.parent) as tmp:
-        tmp = Path(tmp)
+    with tempfile.TemporaryDirectory(dir=dest.parent) as tmp_name:
+        tmp = Path(tmp_name)
         root = (
             _unpack(req.lammps_source, tmp / "lammps")
             if req.lammps_source.is_file()
@@ -497,7 +495,7 @@ class _ProgressLog:
 
     def __init__(self, log_path: Path, label: str, show: bool):
         self.log_path, self.label = log_path, label
-        self.bar = None
+        self.bar: Any = None  # a tqdm bar once the build shows one
         self.show = show
         self.last_tenth = -1
 
@@ -885,7 +883,7 @@ def _run_parallel(
     jobs: list[list[str]], log_path: Path, n: int, progress: bool, env: dict, cwd: Path
 ):
     """Run compiler commands n at a time; SetupError at the first failure."""
-    running: list[tuple[subprocess.Popen, list[str], object]] = []
+    running: list[tuple[subprocess.Popen, list[str], Any]] = []
     done = 0
     pending = list(jobs)
     failed = None

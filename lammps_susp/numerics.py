@@ -175,7 +175,7 @@ def sound_speed(scene: Scene) -> tuple[float, str]:
     if scene.fluid.sound_speed is not None:
         return scene.fluid.sound_speed, "given"
     candidates = sound_speed_criteria(scene)
-    reason = max(candidates, key=candidates.get)
+    reason = max(candidates, key=candidates.__getitem__)
     if candidates[reason] <= 0.0:
         raise SceneError(
             f"{scene.source}: [fluid] sound_speed must be given: nothing moves the "
@@ -274,7 +274,7 @@ def choose_numerics(scene: Scene, geometry: Geometry) -> Numerics:
             "(eq. 26)",
             "give values of ordinary proportions",
         )
-    limited_by = min(limits, key=limits.get)
+    limited_by = min(limits, key=limits.__getitem__)
     dt_max = limits[limited_by]
     if run.dt is not None:
         if run.dt > dt_max:

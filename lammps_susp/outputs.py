@@ -42,6 +42,8 @@ import re
 import struct
 from contextlib import contextmanager
 from pathlib import Path
+from collections.abc import Mapping
+from typing import Any, TypedDict, cast
 
 from .errors import DamagedOutputError, OutputExistsError, OutputPathError, OutputWriteError
 from .quoting import output_folder_value, shown
@@ -268,7 +270,7 @@ def replacing(path: Path, newline: str | None = None):
         raise
 
 
-def write_json(path: Path, data: dict) -> None:
+def write_json(path: Path, data: Mapping[str, Any]) -> None:
     """``data`` as JSON in ``path``, replacing it whole (see replacing)."""
     with replacing(path) as handle:
         handle.write(json.dumps(data, indent=2, sort_keys=False) + "\n")
@@ -302,6 +304,122 @@ def read_json(path: Path) -> dict:
             f"{shown(path)} is damaged: a JSON object was expected, found {type(data).__name__}"
         )
     return data
+
+
+# ---------------------------------------------------------------------------- the records
+# The JSON records of a run folder as types (what runner, driver and analysis exchange); the
+# checks below (JOB_KEYS, SUMMARY_KEYS, ...) are what a file read back must hold of them.
+
+
+class WallVelocity(TypedDict):
+    top: list[float]  #: [m/s]
+    bottom: list[float]
+
+
+class BodyRecord(TypedDict):
+    """One body of job.json and summary.json."""
+
+    index: int
+    shape: str
+    half_axes: list[float]  #: [m]
+    center: list[float]  #: [m]
+    orientation: list[float]  #: the scene's unit quaternion (w, x, y, z)
+    density: float  #: [kg/m^3]
+    velocity: list[float]  #: at the start [m/s]
+    points_file: str | None
+    n_particles: int
+    particle_mass: float  #: [kg]
+    mass: float  #: [kg]
+    volume: float  #: [m^3]
+    center_of_mass: list[float]  #: [m]
+    extent: float  #: largest distance of a particle from the centre of mass [m]
+
+
+class KokkosRecord(TypedDict):
+    """The KOKKOS build a run uses (job.json's ``kokkos``)."""
+
+    build: str
+    backend: str
+    arch: str | None
+    lammps_version: str | None
+    python_dir: str
+    plugin: str
+    gpus: int | None
+
+
+class JobDescription(TypedDict):
+    """What the driver needs of a plan, and the derived parameters summary.json keeps."""
+
+    scene: str
+    scene_source: str
+    n_particles: dict[str, int]  #: "total" and by kind
+    n_steps: int
+    dt: float  #: [s]
+    output_every: int
+    output_interval: float  #: [s]
+    particles_every: int
+    particles_interval: float  #: [s]
+    end_time_planned: float  #: [s]
+    spacing: float  #: [m]
+    support: float  #: [m]
+    box: list[list[float]]  #: [lo, hi] along x, y, z [m]
+    height: float  #: [m]
+    mass: float  #: of a fluid particle [kg]
+    rest_density: float
+    viscosity: float
+    sound_speed: float
+    sound_speed_reason: str
+    background_pressure: float
+    reference_velocity: float
+    mach: float
+    dt_limits: dict[str, float]
+    dt_limited_by: str
+    wall_velocity: WallVelocity
+    body_force: list[float]
+    initial_velocity: str
+    bodies: list[BodyRecord]
+    contact: dict[str, Any] | None
+    comm_cutoff: float | None  #: ghost cutoff when bodies need more than the pair's [m]
+    lammps_susp_version: str
+
+
+class Job(JobDescription, total=False):
+    """job.json: the plan's description and how to run it (written before the run)."""
+
+    warnings: list[str]
+    monitors: list[dict[str, Any]]
+    restart_every: int
+    threads: int
+    kokkos: KokkosRecord | None
+
+
+class Summary(Job, total=False):
+    """summary.json: the job and what the run did (written by the driver at its end)."""
+
+    status: str  #: "ok", or why the run stopped
+    n_steps_planned: int
+    end_time: float  #: [s]
+    wall_time_s: float
+    atom_steps_per_s: float
+    n_ranks: int
+    lammps_version: str
+    lammps_wheel: str | None
+    n_outputs: int
+    resume_from: dict[str, Any]
+    resume_fallback: str
+    summary_written: bool
+
+
+class _ProgressRequired(TypedDict):
+    step: int
+    restart: str  #: one of RESTARTS
+    wall_time_s: float
+
+
+class Progress(_ProgressRequired, total=False):
+    """progress.json: the newest complete restart file, its step and the run time so far."""
+
+    restarts: dict[str, dict[str, Any]]  #: each complete restart file: step, wall_time_s
 
 
 # ---------------------------------------------------------------------------- checked JSON
@@ -457,17 +575,17 @@ def read_summary(out: Path) -> Record:
     return Record(data, path)
 
 
-def read_job(out: Path) -> dict:
+def read_job(out: Path) -> Job:
     """job.json of a prepared run, with the keys the driver needs checked."""
     path = Path(out) / JOB
     data = check_keys(path, read_json(path), JOB_KEYS)
     check_keys(path, data, JOB_OPTIONAL_KEYS, required=False)
     _check_box(path, data)
     _check_bodies(path, data)
-    return data
+    return cast(Job, data)
 
 
-def read_progress(out: Path) -> dict:
+def read_progress(out: Path) -> Progress:
     """progress.json of an interrupted run: the step and the restart file to resume from,
     its keys checked (resume_point checks the restart files)."""
     path = Path(out) / PROGRESS
@@ -489,7 +607,7 @@ def read_progress(out: Path) -> dict:
             f"{shown(path)} is damaged: 'restarts' must map restart "
             "files to their step and wall_time_s"
         )
-    return data
+    return cast(Progress, data)
 
 
 # ---------------------------------------------------------------------------- restart files

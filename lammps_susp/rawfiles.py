@@ -258,7 +258,7 @@ def write_bodies_csv(raw: Path, out: Path, dt: float, orientations: dict[int, li
     return written
 
 
-def convert(out: Path, job: dict) -> tuple[int | None, dict[str, list[str]]]:
+def convert(out: Path, job: outputs.Job) -> tuple[int | None, dict[str, list[str]]]:
     """profile.csv, rheology.csv and bodies.csv from the raw files of the run in ``out``
     (those it wrote), with ``job`` its job record: the number of output times of the profile
     (None without one) and the files that could not be made, by why: a CSV whose raw file is

@@ -73,7 +73,7 @@ def _bodies(plan: Plan, types: list[int]) -> list[dict]:
     out, first = [], 1
     for bg, t in zip(plan.geometry.bodies, types):
         n = bg.n_particles
-        images = []  # runs of consecutive atom IDs with the same non-zero image
+        images: list[dict] = []  # runs of consecutive atom IDs with the same non-zero image
         for k, img in enumerate(bg.images):
             if not img.any():
                 continue

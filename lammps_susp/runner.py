@@ -15,6 +15,7 @@ import time
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
+from typing import cast
 
 from . import _env, driver, outputs
 from .check import Report, assess, require_stable
@@ -37,7 +38,7 @@ from .scene import Scene
 @dataclass(frozen=True)
 class RunResult:
     out: Path  #: the output folder
-    summary: dict  #: the content of summary.json
+    summary: outputs.Summary  #: the content of summary.json
 
     @property
     def profile_path(self) -> Path:
@@ -50,7 +51,7 @@ class RunResult:
         return pd.read_csv(self.profile_path)
 
 
-def job_description(plan: Plan) -> dict:
+def job_description(plan: Plan) -> outputs.JobDescription:
     """What the driver needs, and the derived parameters worth keeping in summary.json."""
     scene, geo, num = plan.scene, plan.geometry, plan.numerics
     counts = geo.counts
@@ -119,7 +120,7 @@ def _whole(value, what: str) -> int:
     return value
 
 
-def kokkos_job(build: Build, gpus: int | None) -> dict:
+def kokkos_job(build: Build, gpus: int | None) -> outputs.KokkosRecord:
     """What job.json records of a KOKKOS build for the driver."""
     return {
         "build": str(build.folder),
@@ -338,7 +339,7 @@ FINISH_GRACE_S = 20.0
 
 def _run_mpi(
     out: Path, np: int, progress: bool, resume_from: str | None = None, threads: int | None = None
-) -> tuple[dict, int | None]:
+) -> tuple[outputs.Summary, int | None]:
     """Run the driver on ``np`` ranks under the mpich wheel's mpirun; returns the summary
     and the signal that stopped the run (None).
 
@@ -348,7 +349,8 @@ def _run_mpi(
     a message; the ranks stop together at the next output step); a second one kills mpirun,
     and with it the ranks, at once. The ranks print their status and process id on stdout
     (driver.STATUS_ENV), which this process reads: a rank still alive after mpirun has
-    ended is killed, and a status that summary.json could not hold is still reported."""
+    ended is killed, and a status that summary.json could not hold is still reported
+    (then the summary may hold that status only)."""
     launcher = _env.mpirun()
     if launcher is None:
         raise SetupError("mpirun of the mpich wheel not found: install lammps[mpi]")
@@ -410,12 +412,13 @@ def _run_mpi(
             if point
             else "no restart file recorded: run it again with --overwrite"
         )
-        return {"status": f"interrupted (the {np} ranks were stopped at once); {hint}"}, signum
+        stopped_at_once = {"status": f"interrupted (the {np} ranks were stopped at once); {hint}"}
+        return cast(outputs.Summary, stopped_at_once), signum
     if reader.error is not None:
         raise LammpsRunError(f"the {np}-rank run in '{out}' could not run: {reader.error}")
     if reader.status is not None and (summary is None or summary.get("status") != reader.status):
         # summary.json could not be written (or is an earlier one): rank 0's word
-        return {**(summary or {}), "status": reader.status}, signum
+        return cast(outputs.Summary, {**(summary or {}), "status": reader.status}), signum
     if summary is None:
         why = f"exit status {returncode}" + (
             f", {reader.exit_string}" if reader.exit_string else ""
@@ -424,7 +427,7 @@ def _run_mpi(
             f"the {np}-rank run in '{out}' ended ({why}) without writing "
             f"{outputs.SUMMARY}; see {out / outputs.LOG}"
         )
-    return summary, signum
+    return cast(outputs.Summary, summary), signum
 
 
 def _stamp(path: Path) -> tuple | None:

@@ -21,6 +21,7 @@ import math
 import subprocess
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -286,7 +287,7 @@ def study(
         writer.writeheader()
         for row in rows:
             writer.writerow({k: ("" if row[k] is None else row[k]) for k in COLUMNS})
-    result = {
+    result: dict[str, Any] = {
         "scene": scene.name,
         "error": key,
         "axis": "box" if box_scales else "resolution",

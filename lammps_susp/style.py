@@ -16,6 +16,7 @@ from __future__ import annotations
 import re
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 from .errors import SuspError
 
@@ -29,7 +30,7 @@ PALETTE = ["#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#F
 SEQUENTIAL = "viridis"  #: magnitudes (speed); also the colours of successive times
 DIVERGING = "RdBu_r"  #: signed values (v_x): blue negative, red positive, white zero
 
-RC = {
+RC: dict[str, Any] = {
     "font.size": 8,
     "axes.labelsize": 8,
     "axes.titlesize": 8,
@@ -71,7 +72,8 @@ def applied():
     from cycler import cycler
 
     pyplot()
-    with matplotlib.rc_context({**RC, "axes.prop_cycle": cycler(color=PALETTE)}):
+    rc: dict[Any, Any] = {**RC, "axes.prop_cycle": cycler(color=PALETTE)}  # matplotlib's keys
+    with matplotlib.rc_context(rc):
         yield
 
 
