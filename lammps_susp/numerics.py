@@ -134,7 +134,7 @@ BODY_START = "body start ((v/delta)^2)"
 
 def sound_speed_criteria(scene: Scene, delta: float = DENSITY_VARIATION) -> dict[str, float]:
     """c^2 [m^2/s^2] that each of Morris et al.'s criteria asks for the density to vary by
-    about ``delta``: the flow U^2/delta, a body force |g| H/delta, the viscous stresses
+    about ``delta``: the flow U^2/delta, a body force abs(g) H/delta, the viscous stresses
     nu U/(H delta), and a body started at speed v, which pushes the fluid like a piston and
     compresses it by v/c: (v/delta)^2."""
     u = reference_velocity(scene)
@@ -152,7 +152,7 @@ def sound_speed_criteria(scene: Scene, delta: float = DENSITY_VARIATION) -> dict
 
 def density_variation(scene: Scene, c: float) -> float:
     """The relative density variation the criteria of :func:`sound_speed_criteria` expect
-    at sound speed ``c``: max(U^2, |g| H, nu U/H)/c^2 and v/c for a body's start."""
+    at sound speed ``c``: max(U^2, abs(g) H, nu U/H)/c^2 and v/c for a body's start."""
     at_one = sound_speed_criteria(scene, 1.0)
     start = at_one.pop(BODY_START)
     return max(max(at_one.values()) / c**2, math.sqrt(start) / c)
