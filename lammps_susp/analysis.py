@@ -6,10 +6,12 @@ Works on an output folder (see :mod:`lammps_susp.outputs`) and knows nothing of 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import cast
+from collections.abc import Sequence
+from typing import Any, cast
 
 import numpy as np
 import pandas as pd
+from numpy.typing import ArrayLike
 
 from . import outputs, rawfiles, theory
 from .orientation import rotate
@@ -22,7 +24,7 @@ def summary(out: str | Path) -> dict:
     return outputs.read_summary(Path(out))
 
 
-def read_table(path: Path, columns) -> pd.DataFrame:
+def read_table(path: Path, columns: Sequence[str]) -> pd.DataFrame:
     """A CSV file of the output folder with at least ``columns``, all numbers, every row
     complete; DamagedOutputError naming the file and what is wrong otherwise."""
     if not path.is_file():
@@ -69,7 +71,7 @@ def _dump_columns(path: Path) -> list[str]:
     return rawfiles.check_dump(path)
 
 
-def particles(out: str | Path):
+def particles(out: str | Path) -> Any:
     """The particle dump as an MDAnalysis Universe.
 
     ``ts.time`` is the simulated time (MDAnalysis takes the step number times dt).
@@ -120,7 +122,7 @@ def starts_with_couette(s: dict) -> bool:
     return s.get("initial_velocity", "rest") == "couette"
 
 
-def channel_theory(z, t: float, s: dict):
+def channel_theory(z: ArrayLike, t: float, s: dict) -> np.ndarray:
     """Exact x-velocity of the channel flow of a run at time ``t`` (Couette plus Poiseuille).
 
     The flow is linear in the wall speeds and the body force, so the solutions add. The wall
@@ -144,7 +146,7 @@ def channel_theory(z, t: float, s: dict):
     return u
 
 
-def channel_steady(z, s: dict):
+def channel_steady(z: ArrayLike, s: dict) -> np.ndarray:
     """The steady state the channel flow of a run tends to (Couette plus Poiseuille) [m/s]."""
     nu = s["viscosity"] / s["rest_density"]
     u = theory.couette_steady(
@@ -216,7 +218,7 @@ def body_trajectory(out: str | Path, body: int = 1) -> pd.DataFrame:
     return df[df.body == body].reset_index(drop=True)
 
 
-def surface_point(out: str | Path, point, body: int = 1) -> pd.DataFrame:
+def surface_point(out: str | Path, point: ArrayLike, body: int = 1) -> pd.DataFrame:
     """Trajectory of a point fixed in a body: x(t) = X(t) + R(q(t)) p, p in the body frame [m].
 
     E.g. ``point = (0, 0, c)`` is the tip of an ellipsoid's c-axis (paper, Fig. 8).
@@ -235,17 +237,17 @@ def shear_rate(s: dict) -> float:
     return theory.shear_rate(w["top"], w["bottom"], s["height"])
 
 
-def unwrapped_angle(phi) -> np.ndarray:
+def unwrapped_angle(phi: ArrayLike) -> np.ndarray:
     """phi(t) made continuous; the axis has no head or tail, so phi is taken modulo pi."""
     return np.unwrap(2.0 * np.asarray(phi, dtype=float)) / 2.0
 
 
-def rotation_rate(t, phi) -> np.ndarray:
+def rotation_rate(t: ArrayLike, phi: ArrayLike) -> np.ndarray:
     """dphi/dt by central differences (one-sided at the ends) [1/s]."""
     return np.gradient(np.asarray(phi, dtype=float), np.asarray(t, dtype=float))
 
 
-def passages(t, phi, angle: float) -> np.ndarray:
+def passages(t: np.ndarray, phi: np.ndarray, angle: float) -> np.ndarray:
     """Times at which the unwrapped angle passes angle + n pi (linear interpolation)."""
     t = np.asarray(t, dtype=float)
     k = np.floor((np.asarray(phi, dtype=float) - angle) / np.pi)
@@ -269,7 +271,9 @@ def aspect_ratio(body: dict) -> float:
     return a / b
 
 
-def orbit(out: str | Path, body: int):
+def orbit(
+    out: str | Path, body: int
+) -> tuple[dict, dict, float, float, pd.DataFrame, np.ndarray, np.ndarray]:
     """What a Jeffery analysis needs: summary, body info, shear rate, r_e, time, phi(t)."""
     s = summary(out)
     info = next((b for b in s.get("bodies", []) if b["index"] == body), None)
@@ -329,7 +333,7 @@ def jeffery(out: str | Path, body: int = 1) -> dict:
     return result
 
 
-def rate_fit(t, phi, shear: float, start: float) -> dict | None:
+def rate_fit(t: ArrayLike, phi: ArrayLike, shear: float, start: float) -> dict | None:
     """dphi/dt = shear/2 (kappa + kappa lambda cos 2 phi) fitted to the samples at t >= start;
     None with fewer than 8 samples or no quarter turn (too little of the orbit to fit)."""
     t, phi = np.asarray(t, dtype=float), np.asarray(phi, dtype=float)

@@ -29,6 +29,7 @@ variation, and the steps and run time. Settings that cannot be stable are refuse
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 from . import limits as guard
 from . import numerics
@@ -47,7 +48,7 @@ class Report:
     refusals: list[str] = field(default_factory=list)
     values: dict = field(default_factory=dict)
 
-    def add(self, name: str, text: str, key: str | None = None, value=None) -> None:
+    def add(self, name: str, text: str, key: str | None = None, value: Any = None) -> None:
         self.rows.append((name, text))
         if key is not None:
             self.values[key] = value

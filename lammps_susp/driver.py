@@ -23,7 +23,8 @@ import sys
 import threading
 import time
 from pathlib import Path
-from typing import cast
+from collections.abc import Callable
+from typing import Any, cast
 
 from . import _env, outputs, rawfiles
 from .errors import DamagedOutputError, LammpsRunError, OutputWriteError, SetupError
@@ -40,7 +41,7 @@ def chunk_length(n_steps: int, output_every: int) -> int:
     return outputs_per_chunk * output_every
 
 
-def check_monitors(lmp, monitors: list[dict]) -> tuple[dict, float] | None:
+def check_monitors(lmp: Any, monitors: list[dict]) -> tuple[dict, float] | None:
     """The first monitor whose value is not finite or above its limit, with the value.
 
     Collective: every rank evaluates every variable (they reduce over all atoms)."""
@@ -129,7 +130,7 @@ STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 STOP_FIX = "lammps_susp_stop_fix"
 
 
-def catch_stop_signals(handler) -> dict:
+def catch_stop_signals(handler: Callable[[int, Any], None]) -> dict:
     """``handler`` for SIGINT and SIGTERM, in the main thread only and not for a signal that
     is ignored (nohup, SIGINT of a background job); the handlers it replaced, for
     restore_signals."""
@@ -202,7 +203,7 @@ class StopRequests:
         are not installed)."""
         return self._stop_pipe[0] if self._stop_pipe is not None else -1
 
-    def attach(self, lmp, at_once: bool) -> None:
+    def attach(self, lmp: Any, at_once: bool) -> None:
         """The LAMMPS instance of the run; ``at_once``: a second signal stops it within a
         step (one rank only)."""
         self._lmp, self._at_once = lmp, at_once
@@ -249,7 +250,7 @@ class StopRequests:
                 self._lmp.force_timeout()
 
 
-def agree_to_stop(lmp, me: int, stop: bool) -> bool:
+def agree_to_stop(lmp: Any, me: int, stop: bool) -> bool:
     """Rank 0's ``stop``, on every rank (collective: every rank calls it at the same point).
 
     LAMMPS reads an input file on rank 0 only and broadcasts its lines, so the file rank 0

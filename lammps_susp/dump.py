@@ -49,7 +49,7 @@ class Dump:
         return str(self.path), self.frames
 
     @classmethod
-    def from_index(cls, index) -> "Dump":
+    def from_index(cls, index: tuple[str, list[FrameInfo]]) -> "Dump":
         return cls(index[0], index[1])
 
     def __len__(self) -> int:

@@ -27,7 +27,8 @@ written in each of the asked formats (png, pdf, svg):
 from __future__ import annotations
 
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING, Any
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -37,6 +38,9 @@ from . import analysis, kernel, outputs, style, theory
 from .dump import Dump
 from .errors import SuspError
 from .orientation import rotation_matrix
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 #: grid points per lattice spacing of the interpolated fields
 FIELD_POINTS_PER_SPACING = 2
@@ -60,7 +64,7 @@ def _bar(total: int, desc: str, progress: bool):
 # ---------------------------------------------------------------------------- line figures
 
 
-def plot_profile(out: Path, formats=("png",), n_times: int = 6) -> list[Path]:
+def plot_profile(out: Path, formats: Sequence[str] = ("png",), n_times: int = 6) -> list[Path]:
     """v_x(z) at up to ``n_times`` output times, simulation (points) against the channel's
     reference (lines, analysis.reference_label) and, for a start-up, its steady state."""
     s = analysis.summary(out)
@@ -122,7 +126,7 @@ def plot_profile(out: Path, formats=("png",), n_times: int = 6) -> list[Path]:
         return style.save(fig, out, "profile", formats)
 
 
-def plot_jeffery(out: str | Path, body: int = 1, formats=("png",)) -> list[Path]:
+def plot_jeffery(out: str | Path, body: int = 1, formats: Sequence[str] = ("png",)) -> list[Path]:
     """phi(t) and dphi/dt against phi over Jeffery's curves (paper, Fig. 7):
     ``jeffery_angle_bodyN`` and ``jeffery_rate_bodyN`` in each of ``formats``."""
     out = Path(out)
@@ -157,7 +161,7 @@ def plot_jeffery(out: str | Path, body: int = 1, formats=("png",)) -> list[Path]
     ]
 
 
-def plot_body_heights(out: Path, formats=("png",)) -> list[Path]:
+def plot_body_heights(out: Path, formats: Sequence[str] = ("png",)) -> list[Path]:
     """Centre-of-mass height z(t)/H of every body (paper, Fig. 12)."""
     s = analysis.summary(out)
     df = analysis.bodies(out)
@@ -171,7 +175,7 @@ def plot_body_heights(out: Path, formats=("png",)) -> list[Path]:
         return style.save(fig, out, "bodies_height", formats)
 
 
-def plot_surface_points(out: Path, formats=("png",)) -> list[Path]:
+def plot_surface_points(out: Path, formats: Sequence[str] = ("png",)) -> list[Path]:
     """Height of the tip of each body's a-axis (body-frame point (a, 0, 0)), and the same
     without the centre of mass's motion (paper, Fig. 8)."""
     s = analysis.summary(out)
@@ -252,7 +256,7 @@ class Field:
         return {"speed": self.speed, "vx": self.vx}[quantity]
 
 
-def body_states(s: dict, bodies_df, time: float) -> list[dict]:
+def body_states(s: dict, bodies_df: pd.DataFrame, time: float) -> list[dict]:
     """Each body's shape, geometric centre (wrapped into the box) and orientation at the
     bodies.csv row nearest to ``time``. The centre follows the centre of mass and the
     rotation: c(t) = x_com(t) + R(t) R(0)^T (c(0) - x_com(0))."""
@@ -302,7 +306,7 @@ def _ellipsoid_matrix(state: dict) -> np.ndarray:
 
 
 def ellipsoid_section(
-    state: dict, plane: str, offset: float, shift=np.zeros(3), n: int = 181
+    state: dict, plane: str, offset: float, shift: np.ndarray = np.zeros(3), n: int = 181
 ) -> np.ndarray | None:
     """The ellipse where an ellipsoid (r - c)^T A (r - c) <= 1 meets the plane, as a closed
     polygon of ``n`` points in the plane's coordinates, or None when they do not meet.
@@ -398,7 +402,7 @@ def field_planes(s: dict, states: list[dict]) -> list[tuple[str, str, float]]:
     return [("field_xz", "xz", 0.5 * (y0 + y1)), ("field_xy", "xy", 0.75 * s["height"])]
 
 
-def interpolate(frame: dict, s: dict, plane: str, offset: float, points: np.ndarray):
+def interpolate(frame: dict, s: dict, plane: str, offset: float, points: np.ndarray) -> np.ndarray:
     """Velocity at ``points`` (n, 3) on the plane from every particle (fluid, walls, bodies)
     within the kernel's support: the Shepard-normalised kernel sum sum_j v_j W_ij / sum_j
     W_ij with the model's Wendland C4 kernel (the particles have equal volumes on the
@@ -496,8 +500,15 @@ def _field_figure(s: dict, f: Field):
 
 
 def draw_field(
-    fig, ax, s: dict, f: Field, quantity: str, limits=None, colourbar=True, streamlines: bool = True
-):
+    fig: Any,
+    ax: Any,
+    s: dict,
+    f: Field,
+    quantity: str,
+    limits: tuple[float, float] | None = None,
+    colourbar: bool = True,
+    streamlines: bool = True,
+) -> Any:
     """The field's colour map, streamlines and bodies on ``ax``; returns the image."""
     from matplotlib.patches import Rectangle
 
@@ -586,7 +597,7 @@ def draw_field(
     return image
 
 
-def select_frames(times: np.ndarray, wanted) -> list[int]:
+def select_frames(times: np.ndarray, wanted: str | Sequence[float] | None) -> list[int]:
     """Frame indices for ``wanted``: None or "last" (the last frame), "all", or times [s]
     (the nearest frame to each; SuspError for a time outside the run)."""
     if wanted is None or wanted == "last":
@@ -605,7 +616,7 @@ def select_frames(times: np.ndarray, wanted) -> list[int]:
     return list(dict.fromkeys(picks))
 
 
-def parse_times(text: str | None):
+def parse_times(text: str | None) -> str | list[float] | None:
     """'last', 'all' or comma-separated times in seconds, for select_frames."""
     if text is None or text.strip() in ("", "last"):
         return None
@@ -632,7 +643,11 @@ def _frames(out: Path):
 
 
 def plot_fields(
-    out: Path, formats=("png",), times=None, quantity: str = "speed", progress: bool = False
+    out: Path,
+    formats: Sequence[str] = ("png",),
+    times: str | Sequence[float] | None = None,
+    quantity: str = "speed",
+    progress: bool = False,
 ) -> list[Path]:
     """The field figures (field_planes) of each frame select_frames picks."""
     if quantity not in QUANTITIES:
@@ -660,7 +675,7 @@ def plot_fields(
 # ---------------------------------------------------------------------------- movie
 
 
-def movie_writer(fmt: str | None = None):
+def movie_writer(fmt: str | None = None) -> tuple[Any, str]:
     """(writer class, suffix): ffmpeg's MP4 where ffmpeg is installed, else Pillow's GIF;
     ``fmt`` "mp4" or "gif" insists on one."""
     from matplotlib import animation
@@ -801,8 +816,8 @@ def plot_all(
     out: str | Path,
     vtk: bool = False,
     *,
-    formats=("png",),
-    times=None,
+    formats: str | Sequence[str] = ("png",),
+    times: str | Sequence[float] | None = None,
     quantity: str = "speed",
     jobs: int = 1,
     movie: bool = False,

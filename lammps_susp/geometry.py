@@ -184,7 +184,7 @@ def half_axes(shape: str, sizes: dict) -> tuple[float, float, float]:
     return (sizes["a"], sizes["b"], sizes["c"])
 
 
-def random_quaternion(rng) -> tuple:
+def random_quaternion(rng: np.random.Generator) -> tuple[float, float, float, float]:
     """Uniformly distributed rotation (Shoemake 1992), as (w, x, y, z)."""
     u1, u2, u3 = rng.random(3)
     a, b = np.sqrt(1.0 - u1), np.sqrt(u1)

@@ -6,6 +6,7 @@ Same formulas as the C++ pair style (custom_src/pair_sph_adami.cpp); the tests c
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 #: kernel support radius in lattice spacings (paper: kappa h = 3.4 dx)
 SUPPORT_FACTOR = 3.4
@@ -13,14 +14,14 @@ SUPPORT_FACTOR = 3.4
 WALL_LAYERS = int(np.ceil(SUPPORT_FACTOR))
 
 
-def w(r, support: float):
+def w(r: ArrayLike, support: float) -> np.ndarray:
     """Wendland C4 kernel W(r) [1/m^3]; 495/(32 pi R^3) (1-q)^6 (1 + 6q + 35/3 q^2), q = r/R."""
     q = np.asarray(r, dtype=float) / support
     a = np.clip(1.0 - q, 0.0, None)
     return 495.0 / (32.0 * np.pi * support**3) * a**6 * (1.0 + 6.0 * q + 35.0 / 3.0 * q * q)
 
 
-def dw(r, support: float):
+def dw(r: ArrayLike, support: float) -> np.ndarray:
     """dW/dr [1/m^4]; -495/(32 pi R^4) (56/3) q (1-q)^5 (1 + 5q)."""
     q = np.asarray(r, dtype=float) / support
     a = np.clip(1.0 - q, 0.0, None)

@@ -623,8 +623,8 @@ def cached_build(
     backend: str,
     *,
     arch: str | None = None,
-    lammps_source=None,
-    kokkos_source=None,
+    lammps_source: Path | None = None,
+    kokkos_source: Path | None = None,
     prune: bool = True,
 ) -> Build | None:
     """The finished build of these inputs in the cache, or None (nothing is built)."""

@@ -29,6 +29,11 @@ from contextlib import contextmanager
 from contextvars import ContextVar
 from dataclasses import dataclass
 from pathlib import Path
+from collections.abc import Iterator
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from .scene import Scene
 
 from .errors import SceneError
 from .kernel import WALL_LAYERS
@@ -43,7 +48,7 @@ _IGNORE: ContextVar[bool] = ContextVar("lammps_susp_ignore_limits", default=Fals
 
 
 @contextmanager
-def ignored():
+def ignored() -> Iterator[None]:
     """Within this block, scenes above the memory and run-time limits are not refused."""
     token = _IGNORE.set(True)
     try:
@@ -83,7 +88,7 @@ def _ellipsoid_particles(half_axes, dx: float) -> float:
     return 4.0 / 3.0 * math.pi * (a / dx) * (b / dx) * (c / dx)
 
 
-def estimate(scene) -> Estimate:
+def estimate(scene: Scene) -> Estimate:
     """The particle counts and memory of a scene, without building anything."""
     d = scene.domain
     dx = d.spacing
@@ -111,7 +116,7 @@ def estimate(scene) -> Estimate:
         if pop.count is not None:
             bodies += pop.count * each
         else:  # bodies take the volume fraction of the fluid's sites (and one more body)
-            bodies += pop.volume_fraction * fluid + each
+            bodies += (pop.volume_fraction or 0.0) * fluid + each
     return Estimate(fluid=fluid, walls=walls, bodies=bodies, largest_body=largest)
 
 
@@ -137,7 +142,7 @@ def gigabytes(n: float) -> str:
     return f"{n / 1e9:.3g} GB"
 
 
-def check_size(scene) -> Estimate:
+def check_size(scene: Scene) -> Estimate:
     """The estimate; SceneError when the memory exceeds the machine's (unless ignored)."""
     est = estimate(scene)
     machine = machine_memory()

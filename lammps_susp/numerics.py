@@ -34,6 +34,7 @@ measurements behind them are on the manual's Numerics page (docs/numerics.md):
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 from .errors import SceneError
@@ -219,7 +220,7 @@ def time_step_limits(
     return limits
 
 
-def contact_time_step(contact: "ContactParameters", body_masses) -> float:
+def contact_time_step(contact: "ContactParameters", body_masses: Sequence[float]) -> float:
     """0.2 sqrt(M/k): k = F0 tau^2 e/(1-e)^2 the contact stiffness at a gap of 1/tau
     (e = exp(-1)), M the lightest body's mass; velocity Verlet is stable for omega dt < 2."""
     e = math.exp(-1.0)

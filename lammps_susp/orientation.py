@@ -9,22 +9,23 @@ follows each body's own orientation through a run from LAMMPS's quaternions.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.spatial.transform import Rotation
 
 
-def rotation(q) -> Rotation:
+def rotation(q: ArrayLike) -> Rotation:
     """The rotation of the quaternion(s) ``q`` = (w, x, y, z) (normalised), shape (4,) or
     (n, 4); a copy, as scipy reads only writable arrays (not a broadcast view)."""
     return Rotation.from_quat(np.array(q, dtype=float), scalar_first=True)
 
 
-def rotation_matrix(q) -> np.ndarray:
+def rotation_matrix(q: ArrayLike) -> np.ndarray:
     """Rotation matrix of the unit quaternion (w, x, y, z): its columns are the body's axes
     in the lab frame."""
     return rotation(q).as_matrix()
 
 
-def rotate(q, v) -> np.ndarray:
+def rotate(q: ArrayLike, v: ArrayLike) -> np.ndarray:
     """Vector(s) ``v`` turned by the unit quaternion(s) ``q`` (w, x, y, z), broadcasting one
     quaternion over many vectors or one vector over many quaternions."""
     return rotation(q).apply(np.array(v, dtype=float))
@@ -50,7 +51,7 @@ class BodyOrientations:
         self._anchor_lammps: dict[int, Rotation] = {}
         self._current: dict[int, Rotation] = {}
 
-    def update(self, body: int, q_lammps) -> np.ndarray:
+    def update(self, body: int, q_lammps: ArrayLike) -> np.ndarray:
         """The body's orientation (w, x, y, z; w >= 0) at LAMMPS's quaternion ``q_lammps``."""
         r = rotation(q_lammps)
         r0 = self._anchor_lammps.setdefault(body, r)
@@ -60,7 +61,7 @@ class BodyOrientations:
         self._current[body] = current
         return current.as_quat(scalar_first=True)
 
-    def reanchor(self, body: int, q_lammps) -> None:
+    def reanchor(self, body: int, q_lammps: ArrayLike) -> None:
         """LAMMPS's new quaternion for the body's last orientation (a resumed run)."""
         self._anchor_lammps[body] = rotation(q_lammps)
         self._anchor_body[body] = self._current[body]

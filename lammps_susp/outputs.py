@@ -42,8 +42,8 @@ import re
 import struct
 from contextlib import contextmanager
 from pathlib import Path
-from collections.abc import Mapping
-from typing import Any, TypedDict, cast
+from collections.abc import Callable, Iterator, Mapping
+from typing import IO, Any, TextIO, TypedDict, cast
 
 from .errors import DamagedOutputError, OutputExistsError, OutputPathError, OutputWriteError
 from .quoting import output_folder_value, shown
@@ -244,7 +244,7 @@ def _tmp(path: Path) -> Path:
 
 
 @contextmanager
-def replacing(path: Path, newline: str | None = None):
+def replacing(path: Path, newline: str | None = None) -> Iterator[TextIO]:
     """A text handle on a temporary file that replaces ``path`` once the block has written
     it whole. An OSError (no space left, read-only file system, ...) removes the temporary
     file, leaves ``path`` as it was and raises OutputWriteError naming ``path``."""
@@ -671,7 +671,11 @@ def restart_step(path: Path) -> int:
     )
 
 
-def resume_point(out: Path, names: list[str] | None = None, check=None) -> dict:
+def resume_point(
+    out: Path,
+    names: list[str] | None = None,
+    check: Callable[[Path], str | None] | None = None,
+) -> dict[str, Any]:
     """The restart file to resume from: the newest one of progress.json if it is complete
     and holds the step recorded for it, else the other one (with ``fallback`` saying why);
     ``names`` limits the choice, ``check(path) -> reason or None`` adds a test (e.g. reading
@@ -743,7 +747,7 @@ def _check_bodies(path: Path, data: dict, required: bool = True) -> None:
         check_keys(path, body, BODY_KEYS, f"bodies[{k}].", required)
 
 
-def open_readable(path: Path, binary: bool = False):
+def open_readable(path: Path, binary: bool = False) -> IO[Any]:
     """``path`` opened for reading (strict UTF-8 text, or bytes); DamagedOutputError naming
     it when it is missing or cannot be read."""
     try:

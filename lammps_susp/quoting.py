@@ -124,7 +124,7 @@ def comment_text(text: str) -> str:
     return json.dumps(text, ensure_ascii=True)
 
 
-def shown(path) -> str:
+def shown(path: str | bytes | os.PathLike) -> str:
     """A path for a one-line message: control characters and undecodable bytes escaped."""
     text = os.fspath(path)
     if isinstance(text, bytes):
@@ -134,7 +134,7 @@ def shown(path) -> str:
     return text
 
 
-def output_folder_value(out) -> str:
+def output_folder_value(out: str | os.PathLike) -> str:
     """The absolute output folder as LAMMPS gets it (``-var out``), or OutputPathError.
 
     The path is resolved as the run resolves it (symbolic links followed), and refused when

@@ -22,11 +22,15 @@ import base64
 import datetime
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from . import analysis, outputs
 from .errors import SuspError
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 REPORT = "report.html"
 #: figures in the order the page shows them (others follow by name), with captions
@@ -83,7 +87,7 @@ def _environment():
     )
 
 
-def thermo(out: Path):
+def thermo(out: Path) -> pd.DataFrame | None:
     """The thermo rows of log.lammps as a DataFrame (Step, Time, c_rho_min, ...), the step
     repeated where a run continues another once; None without a log or rows."""
     import pandas as pd
@@ -117,7 +121,7 @@ def thermo(out: Path):
     return df.drop_duplicates(subset="Step", keep="last").reset_index(drop=True)
 
 
-def monitor_rows(s: dict, log) -> list[dict]:
+def monitor_rows(s: dict, log: pd.DataFrame | None) -> list[dict]:
     """Each monitor with its limit, the largest value the log shows and its verdict."""
     status = str(s.get("status", ""))
     rows = []

@@ -13,9 +13,10 @@ import sys
 import threading
 import time
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import cast
+from typing import TYPE_CHECKING, cast
 
 from . import _env, driver, outputs
 from .check import Report, assess, require_stable
@@ -34,6 +35,9 @@ from .quoting import output_folder_value
 from .render import render_input
 from .scene import Scene
 
+if TYPE_CHECKING:
+    import pandas as pd
+
 
 @dataclass(frozen=True)
 class RunResult:
@@ -44,7 +48,7 @@ class RunResult:
     def profile_path(self) -> Path:
         return self.out / outputs.PROFILE
 
-    def profile(self):
+    def profile(self) -> pd.DataFrame:
         """profile.csv as a pandas DataFrame (time, z, vx)."""
         import pandas as pd
 
@@ -144,7 +148,7 @@ def run(
     resume: bool = False,
     kokkos: bool | str | Path = False,
     gpus: int | None = None,
-    warn=None,
+    warn: Callable[[str], None] | None = None,
 ) -> RunResult:
     """Simulate a scene into the folder ``out`` with ``np`` MPI ranks of ``threads`` OpenMP
     threads each (threads > 1: the /omp styles, LAMMPS's -sf omp -pk omp N).
@@ -181,7 +185,7 @@ def run_checked(
     resume: bool = False,
     kokkos: bool | str | Path = False,
     gpus: int | None = None,
-    warn=None,
+    warn: Callable[[str], None] | None = None,
 ) -> RunResult:
     """:func:`run` of a plan the caller has checked already (``report = assess(plan, np)``,
     then ``require_stable(plan, report)``), so that a command that shows the check's

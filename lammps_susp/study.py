@@ -22,6 +22,7 @@ import subprocess
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -172,7 +173,7 @@ def measure(out: Path) -> dict:
     return row
 
 
-def convergence_order(resolutions, errors) -> float | None:
+def convergence_order(resolutions: Sequence[int], errors: Sequence[float | None]) -> float | None:
     """Slope of log|error| against log(1/resolution) by least squares (order p: e ~ dx^p)."""
     pairs = [(r, abs(e)) for r, e in zip(resolutions, errors) if e not in (None, 0.0)]
     if len(pairs) < 2:
@@ -182,7 +183,9 @@ def convergence_order(resolutions, errors) -> float | None:
     return float(np.polyfit(x, y, 1)[0])
 
 
-def extrapolate_to_unbounded(scales, errors, exponent: float = BOX_EXPONENT) -> dict | None:
+def extrapolate_to_unbounded(
+    scales: Sequence[float], errors: Sequence[float | None], exponent: float = BOX_EXPONENT
+) -> dict | None:
     """The error in an unbounded box from errors at box scales s: least squares of
     e(s) = e_inf + C s^-p. ``standard_error``: e_inf's from the residuals (None with two
     points, which the line passes through); ``with_exponent_2``: e_inf of the same fit with

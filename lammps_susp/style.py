@@ -14,6 +14,7 @@ colour-blind-safe colours, units on every axis, PNG and vector files from one he
 from __future__ import annotations
 
 import re
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
@@ -55,7 +56,7 @@ RC: dict[str, Any] = {
 _UNIT = re.compile(r"\[[^\]]+\]")
 
 
-def pyplot():
+def pyplot() -> Any:
     """matplotlib.pyplot on the Agg backend (no display needed)."""
     import matplotlib
 
@@ -66,7 +67,7 @@ def pyplot():
 
 
 @contextmanager
-def applied():
+def applied() -> Iterator[None]:
     """The style's rc parameters while figures are drawn and saved."""
     import matplotlib
     from cycler import cycler
@@ -77,14 +78,14 @@ def applied():
         yield
 
 
-def figure(width: str = "column", aspect: float = 0.72, **subplots):
+def figure(width: str = "column", aspect: float = 0.72, **subplots: Any) -> tuple[Any, Any]:
     """(fig, ax) of a figure one column (``width="column"``) or the page wide, ``aspect``
     times as high; call inside ``applied()``."""
     inches = {"column": COLUMN_WIDTH, "page": PAGE_WIDTH}[width]
     return pyplot().subplots(figsize=(inches, inches * aspect), **subplots)
 
 
-def parse_formats(text: str | list | tuple) -> tuple[str, ...]:
+def parse_formats(text: str | Sequence[str]) -> tuple[str, ...]:
     """'png,pdf' -> ('png', 'pdf'); SuspError for a format not in FORMATS."""
     items = [
         f.strip().lower().lstrip(".")
@@ -99,7 +100,7 @@ def parse_formats(text: str | list | tuple) -> tuple[str, ...]:
     return tuple(dict.fromkeys(items))
 
 
-def unitless_axes(fig) -> list[str]:
+def unitless_axes(fig: Any) -> list[str]:
     """The labels (or 'no label') of the figure's axes that show values (tick labels) but
     give no unit in brackets; colour bars count as axes. Lays the figure out (without
     rendering it) to know its tick labels."""
@@ -117,7 +118,7 @@ def unitless_axes(fig) -> list[str]:
     return missing
 
 
-def save(fig, folder: Path, name: str, formats=("png",)) -> list[Path]:
+def save(fig: Any, folder: Path, name: str, formats: Sequence[str] = ("png",)) -> list[Path]:
     """``folder/name.FORMAT`` for each format; the figure is closed. SuspError (nothing
     written) when an axis lacks a unit."""
     plt = pyplot()

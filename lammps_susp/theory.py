@@ -6,7 +6,10 @@ Jeffery 1922 and Bretherton 1962 (orbits); Einstein 1906 (dilute viscosity).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 #: most series terms summed; fewer are needed once the decay exp(-n^2 pi^2 nu t/L^2) is below
 #: 1e-16 (at t = 0 the exact initial state, rest, is returned instead of the series)
@@ -19,7 +22,7 @@ def _terms(t: float, nu: float, height: float) -> int:
     return int(min(MAX_SERIES_TERMS, np.ceil(np.sqrt(37.0 / tau)) + 1))
 
 
-def couette_steady(z, height: float, u_bottom: float, u_top: float):
+def couette_steady(z: ArrayLike, height: float, u_bottom: float, u_top: float) -> np.ndarray:
     """Steady plane Couette flow u = U_b + (U_t - U_b) z/L, walls at z = 0 and z = height [m/s].
 
     Also the profile at every time of a run started with it (``[fluid] initial_velocity =
@@ -29,13 +32,15 @@ def couette_steady(z, height: float, u_bottom: float, u_top: float):
     return u_bottom + (u_top - u_bottom) * z / height
 
 
-def poiseuille_steady(z, height: float, nu: float, accel: float):
+def poiseuille_steady(z: ArrayLike, height: float, nu: float, accel: float) -> np.ndarray:
     """Steady plane Poiseuille flow F z (L - z)/(2 nu) driven by a body force F [m/s]."""
     z = np.asarray(z, dtype=float)
     return accel * z * (height - z) / (2.0 * nu)
 
 
-def couette_startup(z, t, height: float, nu: float, u_bottom: float, u_top: float):
+def couette_startup(
+    z: ArrayLike, t: float, height: float, nu: float, u_bottom: float, u_top: float
+) -> np.ndarray:
     """Plane Couette flow started impulsively from rest, walls at z = 0 and z = height [m/s].
 
     u = U_b + (U_t - U_b) z/L + sum_n 2/(n pi) (U_t (-1)^n - U_b) sin(n pi z/L)
@@ -54,7 +59,9 @@ def couette_startup(z, t, height: float, nu: float, u_bottom: float, u_top: floa
     )
 
 
-def poiseuille_startup(z, t, height: float, nu: float, accel: float):
+def poiseuille_startup(
+    z: ArrayLike, t: float, height: float, nu: float, accel: float
+) -> np.ndarray:
     """Plane Poiseuille flow started from rest by a body force ``accel`` [m/s^2], walls at rest.
 
     u = F z (L - z)/(2 nu) - sum_{n>=0} 4 F L^2/(nu pi^3 (2n+1)^3) sin((2n+1) pi z/L)
@@ -76,7 +83,7 @@ def poiseuille_centreline(height: float, nu: float, accel: float) -> float:
     return accel * height**2 / (8.0 * nu)
 
 
-def shear_rate(top, bottom, height: float) -> float:
+def shear_rate(top: Sequence[float], bottom: Sequence[float], height: float) -> float:
     """gamma_dot = (U_top - U_bottom)/H along x [1/s] of walls moving at the velocities
     ``top`` and ``bottom`` (vectors) a height H apart."""
     return (top[0] - bottom[0]) / height
@@ -87,7 +94,7 @@ def jeffery_period(aspect_ratio: float, shear_rate: float) -> float:
     return 2.0 * np.pi / shear_rate * (aspect_ratio + 1.0 / aspect_ratio)
 
 
-def jeffery_rate(phi, aspect_ratio: float, shear_rate: float):
+def jeffery_rate(phi: ArrayLike, aspect_ratio: float, shear_rate: float) -> np.ndarray:
     """dphi/dt = gamma_dot/(r_e^2 + 1) (r_e^2 cos^2 phi + sin^2 phi) [1/s] (eq. 27)."""
     phi = np.asarray(phi, dtype=float)
     r2 = aspect_ratio**2
@@ -107,7 +114,7 @@ def aspect_ratio_from_strain_coefficient(lam: float) -> float:
     return float(np.sqrt((1.0 + lam) / (1.0 - lam)))
 
 
-def jeffery_angle(t, aspect_ratio: float, shear_rate: float):
+def jeffery_angle(t: ArrayLike, aspect_ratio: float, shear_rate: float) -> np.ndarray:
     """phi(t) with phi(0) = 0, unwrapped: tan phi = r_e tan(gamma_dot t/(r_e + 1/r_e))."""
     t = np.asarray(t, dtype=float)
     psi = shear_rate * t / (aspect_ratio + 1.0 / aspect_ratio)
