@@ -5,8 +5,8 @@ Build (from the repository's root, with the docs extra installed: pip install ".
     python -m sphinx -W --keep-going -b html docs docs/_build/html
 
 Prose pages are MyST Markdown, the styles' manual pages (styles/) reStructuredText in the
-LAMMPS manual's form; the scene reference is generated from lammps_susp.scene.SCHEMA
-(_ext/scene_reference.py) and the Python API from the docstrings (autodoc).
+LAMMPS manual's form; the scene reference is generated from the scene's pydantic models
+(lammps_susp.scene_schema, by _ext/scene_reference.py) and the Python API from the docstrings (autodoc).
 """
 
 import sys
