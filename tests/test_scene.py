@@ -1,13 +1,21 @@
 """Scene files: loading, defaults, and one clear error for each kind of bad input."""
 
 import copy
+import json
 import math
+import sys
+from pathlib import Path
 
 import pytest
 
 from conftest import EXAMPLES, run_cli
-from lammps_susp import SceneError, load_scene, scene_from_dict
+from lammps_susp import SceneError, load_scene, scene_from_dict, scene_schema
 from lammps_susp.plan import prepare
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
 
 BASE = {
     "scene": {"name": "t"},
@@ -160,3 +168,87 @@ def test_cli_prints_one_line_and_exits_2(tmp_path, text, message):
         lines = proc.stderr.strip().splitlines()
         assert len(lines) == 1 and message in lines[0] and "Traceback" not in proc.stderr
     assert not (tmp_path / "out").exists()
+
+
+# ------------------------------------------------------------------------ the schema
+
+SCHEMA_FILE = Path(__file__).resolve().parent.parent / "docs" / "scene.schema.json"
+
+
+def test_the_committed_json_schema_is_the_generated_one():
+    """docs/scene.schema.json (for editors) is regenerated from the models:
+    python -m lammps_susp.scene_schema > docs/scene.schema.json"""
+    assert SCHEMA_FILE.read_text(encoding="utf-8") == scene_schema.json_schema_text()
+
+
+def test_the_json_schema_accepts_the_examples_and_refuses_what_the_reader_refuses():
+    jsonschema = pytest.importorskip("jsonschema")
+    validator = jsonschema.Draft202012Validator(json.loads(SCHEMA_FILE.read_text()))
+    for path in sorted(EXAMPLES.glob("*.toml")):
+        validator.validate(tomllib.loads(path.read_text()))
+    validator.validate(BASE)
+    for path, value in [
+        ("fluid.viscosty", 0.1),  # unknown key
+        ("fluids.density", 1.0),  # unknown table
+        ("domain.height", ...),  # missing key
+        ("domain.resolution", 6),  # below its minimum
+        ("fluid.density", 0.0),  # not positive
+        ("fluid.transport_pressure", -1.0),
+        ("body_force.acceleration", [1.0, 0.0]),
+        ("scene.name", "a b"),
+        ("fluid.initial_velocity", "moving"),
+    ]:
+        assert not validator.is_valid(modified(path, value)), path
+        with pytest.raises(SceneError):
+            scene_from_dict(modified(path, value))
+
+
+def test_every_key_is_declared_with_a_description():
+    for name, model in {
+        **scene_schema.TABLES,
+        "distribution": scene_schema.DistributionTable,
+    }.items():
+        for key, info in model.model_fields.items():
+            assert info.description, f"[{name}] {key}"
+
+
+def test_the_reference_lists_every_key_with_its_limits():
+    rows = {t.header: {r[0]: r for r in t.rows} for t in scene_schema.reference()}
+    assert set(rows["[fluid]"]) == set(scene_schema.FluidTable.model_fields)
+    key, kind, need, what = rows["[domain]"]["resolution"]
+    assert (kind, need) == ("whole number", "required")
+    assert f">= {scene_schema.MIN_RESOLUTION}" in what and "at most 100000" in what
+    assert rows["[[bodies]]"]["radius"][2] == "required for sphere"
+    assert "kg/m^3" in rows["[fluid]"]["density"][3]
+
+
+@pytest.mark.parametrize(
+    "path,value,message",
+    [
+        ("walls.sped", 0.01, "[walls] unknown key 'sped' (did you mean 'speed'?)"),
+        ("run.end_tme", 0.1, "[run] unknown key 'end_tme' (did you mean 'end_time'?)"),
+        ("fluid.initial_velocity", "moving", "[fluid] initial_velocity = 'moving': must be one"),
+        ("contact.walls", 1, "[contact] walls = 1: must be true or false"),
+        ("placement.seed", -1, "[placement] seed = -1: must be a whole number >= 0"),
+        ("scene.name", "a" * 101, "[scene] name = 'aaaa"),
+        ("domain.resolution", 10**6, "[domain] resolution = 1000000: must be at most 100000 (a"),
+    ],
+)
+def test_pydantic_errors_read_as_the_scene_messages(path, value, message):
+    with pytest.raises(SceneError) as info:
+        scene_from_dict(modified(path, value), source="s.toml")
+    assert str(info.value).startswith("s.toml: " + message)
+    assert "\n" not in str(info.value) and "pydantic" not in str(info.value)
+
+
+def test_a_misspelled_key_of_a_body_is_named_with_the_keys_of_its_shape():
+    data = copy.deepcopy(BASE)
+    data["bodies"] = [{"shape": "sphere", "radius": 0.001, "centre": [0.002, 0.002, 0.005]}]
+    with pytest.raises(SceneError, match=r"#1 unknown key 'centre' \(did you mean 'center'\?\)"):
+        scene_from_dict(data)
+    data["bodies"] = [{"shape": "sphere", "radius": 0.001, "a": 1.0, "center": [0, 0, 0.005]}]
+    with pytest.raises(SceneError) as info:
+        scene_from_dict(data)
+    assert "unknown key 'a' (allowed: center, density, phi, quaternion, radius, shape" in str(
+        info.value
+    )
