@@ -588,6 +588,30 @@ def keys_of(model: type[Table], entry: Any) -> list[str]:
     return list(fields)
 
 
+def _owners_schema(schema: dict[str, Any], model: type[BaseModel]) -> None:
+    """JSON Schema of the keys that belong to some shapes (or distributions) only: for each
+    shape, the keys it requires and those it refuses, so that an editor knows them too."""
+    fields = model.model_fields
+    selector, entry, values = (
+        ("shape", "_shapes", SHAPES)
+        if "shape" in fields
+        else ("distribution", "_distributions", DISTRIBUTIONS)
+    )
+    cases = []
+    for value in values:
+        owned = {n: meta(f, entry) for n, f in fields.items() if meta(f, entry)}
+        cases.append(
+            {
+                "if": {"properties": {selector: {"const": value}}, "required": [selector]},
+                "then": {
+                    "required": [n for n, owners in owned.items() if value in owners],
+                    "properties": {n: False for n, owners in owned.items() if value not in owners},
+                },
+            }
+        )
+    schema["allOf"] = cases
+
+
 def _check_angles(table: Table) -> None:
     given = table.model_fields_set
     if ("theta" in given or "phi" in given) and "quaternion" in given:
@@ -596,6 +620,8 @@ def _check_angles(table: Table) -> None:
 
 class BodyTable(Table):
     """rigid bodies, any number"""
+
+    model_config = ConfigDict(json_schema_extra=_owners_schema)
 
     shape: Literal["sphere", "spheroid", "ellipsoid", "points"] = key(**_SHAPE)
     radius: Dimensional | None = key(default=None, gt=0, **_RADIUS)
@@ -624,6 +650,8 @@ class BodyTable(Table):
 
 class DistributionTable(Table):
     """a half-axis of [[random_bodies]] drawn at random: radius = { distribution = ..., ... }"""
+
+    model_config = ConfigDict(json_schema_extra=_owners_schema)
 
     distribution: Literal["uniform", "normal"] = key(
         "uniform or normal",
@@ -690,6 +718,8 @@ _DRAWN = "; or { distribution = ... } (below)"
 
 class PopulationTable(Table):
     """bodies placed at random, any number of entries"""
+
+    model_config = ConfigDict(json_schema_extra=_owners_schema)
 
     shape: Literal["sphere", "spheroid", "ellipsoid", "points"] = key(**_SHAPE)
     radius: Size | None = key(default=None, **{**_RADIUS, "notes": "> 0" + _DRAWN})

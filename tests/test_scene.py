@@ -201,6 +201,25 @@ def test_the_json_schema_accepts_the_examples_and_refuses_what_the_reader_refuse
         assert not validator.is_valid(modified(path, value)), path
         with pytest.raises(SceneError):
             scene_from_dict(modified(path, value))
+    # the keys of a body's shape, and of a drawn half-axis's distribution
+    sphere = {"shape": "sphere", "radius": 0.001, "center": [0.002, 0.002, 0.005]}
+    drawn = {"distribution": "uniform", "min": 0.0011, "max": 0.0012}
+    for bodies, population in [
+        ([{k: v for k, v in sphere.items() if k != "radius"}], None),  # radius missing
+        ([{**sphere, "a": 0.001}], None),  # a key of another shape
+        (None, {"shape": "sphere", "count": 1, "radius": {**drawn, "mean": 0.001}}),
+    ]:
+        data = copy.deepcopy(BASE)
+        data["bodies"] = bodies or []
+        data["random_bodies"] = [population] if population else []
+        assert not validator.is_valid(data)
+        with pytest.raises(SceneError):
+            scene_from_dict(data)
+    data = copy.deepcopy(BASE)
+    data["bodies"] = [sphere]
+    data["random_bodies"] = [{"shape": "sphere", "count": 1, "radius": drawn}]
+    validator.validate(data)
+    scene_from_dict(data)
 
 
 def test_every_key_is_declared_with_a_description():
