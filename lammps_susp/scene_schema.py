@@ -295,7 +295,8 @@ class SceneTable(Table):
         # the pattern checked above, for the editors (pydantic leaves out the JSON Schema
         # pattern of a string that a function has checked first)
         schema={"pattern": f"^{NAME_PATTERN.pattern}$"},
-        notes="it names the run's folder",
+        notes="letters, digits and -_., starting with a letter or digit (it names the run's "
+        "folder)",
         messages=dict.fromkeys(
             ("too_long", "string_too_long", "string_pattern_mismatch"),
             f"must be at most {NAME_MAX_LENGTH} letters, digits and -_. starting with a "
@@ -1125,6 +1126,10 @@ def _limits(info: FieldInfo) -> list[str]:
             value = getattr(m, attr, None)
             if value is not None:
                 words.append(text.format(f"{value:g}" if isinstance(value, float) else value))
+        if getattr(m, "max_length", None) is not None:
+            words.append(f"at most {m.max_length} characters")
+        if getattr(m, "pattern", None) is not None:
+            words.append(f"matching {m.pattern}")
     for m in markers(info):
         if isinstance(m, Magnitude):
             zero = "0 or " if m.signed else ""
