@@ -38,3 +38,16 @@ def lattice_offsets(spacing: float, support: float) -> np.ndarray:
 def lattice_number_density(spacing: float, support: float) -> float:
     """``n0 = sum_j W(|x_j|)`` over the full sc lattice [1/m^3] (= 1.0009/dx^3 for R = 3.4 dx)."""
     return float(w(np.linalg.norm(lattice_offsets(spacing, support), axis=1), support).sum())
+
+
+def lattice_laplacian_factor(spacing: float, support: float) -> float:
+    """What the Morris viscous term gives for mu lap v on the full sc lattice, over mu lap v:
+    ``-(1/n0) sum_j (z_j^2) dW/dr / r`` (any axis; 1 in the continuum, where the kernel's
+    second moment is exact). 0.99791 for R = 3.4 dx: the discrete operator acts like a
+    viscosity that much lower, so lammps-susp gives the pair style mu over this factor."""
+    offsets = lattice_offsets(spacing, support)
+    r = np.linalg.norm(offsets, axis=1)
+    away = r > 0.0
+    f = dw(r[away], support) / r[away]
+    n0 = lattice_number_density(spacing, support)
+    return float(-(offsets[away, 2] ** 2 * f).sum() / n0)

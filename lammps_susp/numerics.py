@@ -5,17 +5,23 @@ measurements behind them are on the manual's Numerics page (docs/numerics.md):
 
 * particle mass ``m = rho0 / n0`` with ``n0`` the kernel sum on the full lattice, so the
   summed density is exactly ``rho0`` at rest (``m = rho0 dx^3`` would make it 0.09 % high);
+* the pair style's viscosity ``mu / f`` with ``f = -(1/n0) sum_j z_j^2 dW/dr / r`` on the
+  full lattice (0.99791 for R = 3.4 dx): the Morris term's lattice sum gives ``f mu lap v``
+  where the continuum's kernel moment gives ``mu lap v``, so without it the fluid acts 0.21 %
+  less viscous (a Poiseuille flow 0.21 % too fast, a Couette cell's wall stress 0.21 % low);
 * speed of sound ``c^2 = max(U^2, |g| H, nu U / H) / delta`` with ``delta = 0.01``: density
   varies by about ``delta`` (1 %); ``U`` is the largest expected velocity: the fastest wall
   (or body's start) plus the Poiseuille centre-line speed ``|g_parallel| H^2 / (8 nu)`` of
   the body force; a body given a start velocity v compresses the fluid by v/c like a
   piston, so then also ``c >= v/delta``;
-* background pressure ``p0 = 0.05 rho0 c^2``: five times the pressure fluctuation
-  ``delta rho0 c^2``, so pressure stays positive, and at least the hydrostatic head
-  ``rho0 |g_z| H``. In single-phase flow it changes nothing measurable; around bodies a
-  smaller p0 turns them more accurately but with less margin against the density monitor:
-  the default keeps the margin, scenes that need the accuracy set it (the manual's Bodies
-  page; studies/jeffery_accuracy.py);
+* scenes with bodies: the transport velocity (Adami, Hu & Adams 2013) with ``p_b = rho0 c^2``
+  and no background pressure in the momentum equation (``p0`` only the hydrostatic head
+  ``rho0 |g_z| H``, 0 without gravity): the transport velocity keeps the fluid's particles
+  evenly spread next to the bodies, where the background pressure in the momentum equation
+  slowed their rotation (the manual's Bodies page);
+* otherwise no transport velocity and ``p0 = 0.05 rho0 c^2``: five times the pressure
+  fluctuation ``delta rho0 c^2``, so pressure stays positive, and at least the hydrostatic
+  head. In single-phase flow p0 changes nothing measurable;
 * time step ``dt = 0.8 min(0.25 h/c, h^2 rho0/(8 mu), sqrt(h/(16 |g|)))`` (eq. 26, h = R/2)
   with a safety factor 0.8: the full viscous limit is unstable when the viscous term sees an
   extrapolated velocity, 0.8 of it is stable and converged; with contact between
@@ -38,6 +44,7 @@ from dataclasses import dataclass, field
 
 from .errors import SceneError
 from .geometry import Geometry
+from .kernel import lattice_laplacian_factor
 from .limits import MAX_STEPS
 from .scene import Scene
 
@@ -52,6 +59,7 @@ SKIN_MIN, SKIN_MAX = 0.1, 1.0
 CONTACT_RANGE = 0.5  #: default 1/tau in lattice spacings
 CONTACT_CUTOFF = 5.0  #: the contact force is cut off at s = CONTACT_CUTOFF / tau
 BACKGROUND_PRESSURE_FACTOR = 0.05  #: p0 = factor * rho0 c^2 (or the head)
+TRANSPORT_PRESSURE_FACTOR = 1.0  #: p_b = factor * rho0 c^2 in scenes with bodies
 DT_SAFETY = 0.8  #: dt = DT_SAFETY * eq. 26 limit
 DEFAULT_OUTPUTS = 20  #: outputs per run when output_interval is not given
 DEFAULT_RESTARTS = 20  #: restart files per run when restart_interval is not given
@@ -62,6 +70,9 @@ class Numerics:
     mass: float  #: mass of every particle [kg]
     rest_density: float  #: rho0 [kg/m^3]
     viscosity: float  #: mu [Pa s]
+    #: the pair style's mu [Pa s]: mu over the lattice's Laplacian factor (see the module's
+    #: docstring)
+    pair_viscosity: float
     sound_speed: float  #: c [m/s]
     sound_speed_reason: str  #: which criterion set c ("given" if from the scene)
     background_pressure: float  #: p0 [Pa]
@@ -199,23 +210,46 @@ def contact_time_step(contact: "ContactParameters", body_masses) -> float:
 
 
 def transport_pressure(scene: Scene, c: float) -> float:
-    """p_b of the transport velocity [Pa]: the scene's, else 0 (off)."""
+    """p_b of the transport velocity [Pa]: the scene's, else ``rho0 c^2`` in a scene with
+    bodies and 0 (off) without."""
     given = scene.fluid.transport_pressure
-    return 0.0 if given is None else given
+    if given is not None:
+        return given
+    return TRANSPORT_PRESSURE_FACTOR * scene.fluid.density * c * c if scene.bodies else 0.0
+
+
+def background_pressure(scene: Scene, c: float, p_b: float) -> float:
+    """p0 [Pa]: the scene's; else the hydrostatic head ``rho0 |g_z| H`` when the transport
+    velocity carries the background pressure (``p_b > 0``), and at least
+    ``0.05 rho0 c^2`` without it."""
+    fluid = scene.fluid
+    if fluid.background_pressure is not None:
+        return fluid.background_pressure
+    head = fluid.density * abs(scene.body_force[2]) * scene.domain.height
+    if p_b > 0.0:
+        return head
+    return max(BACKGROUND_PRESSURE_FACTOR * fluid.density * c * c, head)
 
 
 def choose_numerics(scene: Scene, geometry: Geometry) -> Numerics:
     fluid, run = scene.fluid, scene.run
     c, c_reason = sound_speed(scene)
-    p0 = fluid.background_pressure
-    if p0 is None:
-        head = fluid.density * abs(scene.body_force[2]) * scene.domain.height
-        p0 = max(BACKGROUND_PRESSURE_FACTOR * fluid.density * c * c, head)
+    p_b = transport_pressure(scene, c)
+    if fluid.transport_pressure is None and p_b > 0.0:
+        _require_ordinary(
+            scene,
+            "the transport velocity's background pressure",
+            p_b,
+            "rho0 c^2",
+            "give [fluid] transport_pressure or a smaller sound speed",
+        )
+    p0 = background_pressure(scene, c, p_b)
+    if fluid.background_pressure is None:
         _require_ordinary(
             scene,
             "the background pressure",
             p0,
-            "0.05 rho0 c^2 (or rho0 |g_z| H)",
+            "rho0 |g_z| H" if p_b > 0.0 else "0.05 rho0 c^2 (or rho0 |g_z| H)",
             "give [fluid] background_pressure or a smaller sound speed",
             zero_ok=True,
         )
@@ -299,10 +333,12 @@ def choose_numerics(scene: Scene, geometry: Geometry) -> Numerics:
         mass=fluid.density / n0,
         rest_density=fluid.density,
         viscosity=fluid.viscosity,
+        pair_viscosity=fluid.viscosity
+        / lattice_laplacian_factor(geometry.spacing, geometry.support),
         sound_speed=c,
         sound_speed_reason=c_reason,
         background_pressure=p0,
-        transport_pressure=transport_pressure(scene, c),
+        transport_pressure=p_b,
         reference_velocity=reference_velocity(scene),
         dt=dt,
         dt_limits=limits,

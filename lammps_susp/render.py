@@ -54,7 +54,7 @@ def _sph_args(plan: Plan, solid_types: list[int]) -> str:
     num, geo = plan.numerics, plan.geometry
     args = (
         f"fluid {TYPES['fluid']} solid {' '.join(map(str, solid_types))} "
-        f"rho0 {num.rest_density!r} c {num.sound_speed!r} mu {num.viscosity!r} "
+        f"rho0 {num.rest_density!r} c {num.sound_speed!r} mu {num.pair_viscosity!r} "
         f"cutoff {geo.support!r} p0 {num.background_pressure!r}"
     )
     if any(plan.scene.body_force):

@@ -531,7 +531,7 @@ SCHEMA = {
             "transport_pressure": Key(
                 "background pressure p_b of the transport velocity, Pa",
                 "number",
-                default="0 (off)",
+                default="rho0 c^2 with bodies, else 0 (off)",
                 allowed=">= 0; > 0: the fluid moves with the transport velocity of that pressure",
             ),
             "initial_velocity": Key(

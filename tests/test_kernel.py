@@ -3,7 +3,14 @@
 import numpy as np
 import pytest
 
-from lammps_susp.kernel import SUPPORT_FACTOR, dw, lattice_number_density, lattice_offsets, w
+from lammps_susp.kernel import (
+    SUPPORT_FACTOR,
+    dw,
+    lattice_laplacian_factor,
+    lattice_number_density,
+    lattice_offsets,
+    w,
+)
 
 R = 2.0e-3
 
@@ -38,3 +45,28 @@ def test_lattice_neighbours_and_sum():
     support = SUPPORT_FACTOR * dx
     assert len(lattice_offsets(dx, support)) == 171
     assert lattice_number_density(dx, support) * dx**3 == pytest.approx(1.0009, abs=5e-5)
+
+
+def test_lattice_laplacian_factor_is_the_morris_operator_on_a_quadratic_field():
+    """The Morris term (1/n_i^2 + 1/n_j^2) mu (v_i - v_j) dW/dr / r summed over the full
+    lattice, with the mass rho0/n0, for v = (a x^2 + b y^2 + c z^2 + linear terms) e_x, over
+    mu lap v = 2 mu (a + b + c): the factor, whatever the field's axes (the lattice is
+    cubic) and its linear part; it tends to 1 as the support covers more lattice sites, the
+    continuum's exact second moment, and is 0.99791 at the paper's 3.4 dx."""
+    dx = 1.0e-3
+    support = SUPPORT_FACTOR * dx
+    d = lattice_offsets(dx, support)
+    r = np.linalg.norm(d, axis=1)
+    away = r > 0
+    n0 = lattice_number_density(dx, support)
+    x = d[away]
+    a, b, c, lin = 0.7, -0.2, 1.3, np.array([0.4, -0.9, 0.25])
+    v_j = a * x[:, 0] ** 2 + b * x[:, 1] ** 2 + c * x[:, 2] ** 2 + x @ lin  # v_i = 0 at i
+    # acceleration rho0 n0 ... / (m = rho0/n0): mu/rho0 * n0 * sum 2/n0^2 (v_i - v_j) F
+    morris = n0 * np.sum(2.0 / n0**2 * (0.0 - v_j) * dw(r[away], support) / r[away])
+    assert morris / (2.0 * (a + b + c)) == pytest.approx(
+        lattice_laplacian_factor(dx, support), rel=1e-12
+    )
+    assert lattice_laplacian_factor(dx, support) == pytest.approx(0.99791, abs=1e-5)
+    factors = [lattice_laplacian_factor(dx, f * dx) for f in (3.0, 3.4, 4.0, 6.0)]
+    assert all(abs(1 - f2) < abs(1 - f1) for f1, f2 in zip(factors, factors[1:]))

@@ -60,28 +60,32 @@ def poiseuille(request, tmp_path_factory):
 
 
 def test_couette_startup_against_series(couette):
-    """Max error over the slabs at most 2 % of the wall speed U = 0.01 m/s, at 4 times."""
+    """Max error over the slabs at most 0.5 % of the wall speed U = 0.01 m/s, at 4 times
+    (seen: at most 0.12 %, at t = 0.05 s)."""
     profiles = _profiles(couette)
     u = 0.01
     for t in (0.05, 0.1, 0.2, 0.5):
         g = profiles[t]
         exact = theory.couette_startup(g.z.to_numpy(), t, H, NU, -u, u)
         error = np.abs(g.vx.to_numpy() - exact).max() / u
-        assert error <= 0.02, f"t = {t}: max error {error:.2%} of U"
+        assert error <= 0.005, f"t = {t}: max error {error:.2%} of U"
 
 
 def test_couette_steady_profile(couette):
-    """At t = 1 s = H^2/nu (transient below 1e-4 U) the profile is linear within 1 % of U."""
+    """At t = 1 s = H^2/nu (transient below 1e-4 U) the profile is linear within 0.5 % of U
+    (seen: 0.08 %)."""
     g = _profiles(couette)[1.0]
     u = 0.01
     linear = -u + 2.0 * u * g.z.to_numpy() / H
     error = np.abs(g.vx.to_numpy() - linear).max() / u
-    assert error <= 0.01, f"steady max error {error:.2%} of U"
+    assert error <= 0.005, f"steady max error {error:.2%} of U"
     assert len(g) == 20
 
 
 def test_poiseuille_startup_centreline(poiseuille):
-    """Centre-line speed (mean of the two slabs beside z = H/2) within 2 % of u_max, 5 times."""
+    """Centre-line speed (mean of the two slabs beside z = H/2) within 0.5 % of u_max, 5
+    times (seen: +0.08 % at 0.05 s to +0.44 % at 1 s; without the lattice's viscosity
+    factor, lammps_susp.kernel.lattice_laplacian_factor, +0.65 %)."""
     profiles = _profiles(poiseuille)
     g_x = 0.08
     u_max = theory.poiseuille_centreline(H, NU, g_x)
@@ -93,13 +97,13 @@ def test_poiseuille_startup_centreline(poiseuille):
         measured = g.vx.to_numpy()[centre].mean()
         exact = theory.poiseuille_startup(z[centre], t, H, NU, g_x).mean()
         error = abs(measured - exact) / u_max
-        assert error <= 0.02, f"t = {t}: centre-line error {error:.2%} of u_max"
+        assert error <= 0.005, f"t = {t}: centre-line error {error:.2%} of u_max"
 
 
 def test_single_phase_relative_viscosity_is_one(couette):
     """The x-force on each wall gives the wall shear stress; at steady state (t >= 0.8 s)
-    effective viscosity / mu within 1 % of 1 (seen: 0.9968, the discrete viscous operator's
-    0.3 % deficit that docs/validation.md reports), the same on both walls."""
+    effective viscosity / mu within 0.3 % of 1 (seen: 0.9988; 0.9967 without the lattice's
+    viscosity factor, lammps_susp.kernel.lattice_laplacian_factor), the same on both walls."""
     df = pd.read_csv(couette.out / "rheology.csv")
     assert list(df.columns) == [
         "time",
@@ -110,7 +114,7 @@ def test_single_phase_relative_viscosity_is_one(couette):
     ]
     steady = df[df.time >= 0.8 - 1e-9]
     assert len(steady) >= 4
-    assert np.all(np.abs(steady.relative_viscosity - 1.0) <= 0.01)
+    assert np.all(np.abs(steady.relative_viscosity - 1.0) <= 0.003)
     np.testing.assert_allclose(steady.shear_stress_top, steady.shear_stress_bottom, rtol=1e-3)
     # the stress itself: mu gamma_dot = 0.1 Pa s * 2 1/s
-    np.testing.assert_allclose(steady.shear_stress_top, 0.2, rtol=0.01)
+    np.testing.assert_allclose(steady.shear_stress_top, 0.2, rtol=0.003)
