@@ -521,12 +521,25 @@ void PairSPHAdami::force_range(int iifrom, int iito, double *fr, double *ftr,
 
   // F_ij = -(p_i/n_i^2 + p_j/n_j^2) dW/dr e_ij + (1/n_i^2 + 1/n_j^2) mu (v_i - v_j)/r dW/dr,
   // F_ji = -F_ij; a solid's state carries p*, v*
+  // (viscous central: the viscous term along e_ij, central_viscous_factor)
+  const int central = visc_central;
   auto apply = [&](int i, int j, const AtomState &si, const AtomState &sj, double delx,
                    double dely, double delz, double dwr, double mu, double &fxi, double &fyi,
                    double &fzi) {
     double fx, fy, fz;
-    pair_force(si.pn2, sj.pn2, si.inv_n2, sj.inv_n2, delx, dely, delz, si.v[0] - sj.v[0],
-               si.v[1] - sj.v[1], si.v[2] - sj.v[2], dwr, mu, fx, fy, fz);
+    const double dvx = si.v[0] - sj.v[0], dvy = si.v[1] - sj.v[1], dvz = si.v[2] - sj.v[2];
+    if (central) {
+      const double rsq = delx * delx + dely * dely + delz * delz;
+      const double fc = -(si.pn2 + sj.pn2) * dwr +
+          central_viscous_factor(si.inv_n2, sj.inv_n2, delx, dely, delz, dvx, dvy, dvz, rsq,
+                                 dwr, mu);
+      fx = fc * delx;
+      fy = fc * dely;
+      fz = fc * delz;
+    } else {
+      pair_force(si.pn2, sj.pn2, si.inv_n2, sj.inv_n2, delx, dely, delz, dvx, dvy, dvz, dwr, mu,
+                 fx, fy, fz);
+    }
     fxi += fx;
     fyi += fy;
     fzi += fz;
@@ -591,8 +604,9 @@ void PairSPHAdami::force_range(int iifrom, int iito, double *fr, double *ftr,
   }
 
   // rigid yes: two atoms of one body, the viscous term with the atoms' own (rigid) velocities
+  // (viscous central: none, central forces inside a body add up to no force and no torque)
   const auto *_noalias const v = (const dbl3 *) atom->v[0];
-  for (int k = 0; k < bodyp.n; k++) {
+  for (int k = 0; k < (central ? 0 : bodyp.n); k++) {
     const int i = bodyp.data[k].s, j = bodyp.data[k].f;
     const AtomState &si = st[i], &sj = st[j];
     const double delx = si.x[0] - sj.x[0];
@@ -714,7 +728,7 @@ void PairSPHAdami::init_style()
 {
   PairSPHAdamiBase::init_style();
   split_build = rows_build = -1;    // types or their kinds may have changed
-  simd = simd_request && cpu_has_avx2();
+  simd = simd_request && cpu_has_avx2() && !visc_central;    // the AVX2 rows: the Morris term
   simd_extract = simd;
   neighbor->add_request(this);
 }

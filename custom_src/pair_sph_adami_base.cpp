@@ -19,9 +19,10 @@ using namespace SPHAdamiModel;
 
 static const char *const STYLE = "sph/adami";
 static const char *const KEYWORDS[] = {"rho0",  "c",     "mu",    "cutoff", "p0",       "gravity",
-                                       "fluid", "solid", "rigid", "simd",   "transport"};
+                                       "fluid", "solid", "rigid", "simd",   "transport",
+                                       "viscous"};
 static const char *const KEYWORD_LIST =
-    "rho0, c, mu, cutoff, p0, gravity, fluid, solid, rigid, simd, transport";
+    "rho0, c, mu, cutoff, p0, gravity, fluid, solid, rigid, simd, transport, viscous";
 
 static bool is_keyword(const char *s)
 {
@@ -34,7 +35,7 @@ static bool is_keyword(const char *s)
 
 PairSPHAdamiBase::PairSPHAdamiBase(LAMMPS *lmp) :
     Pair(lmp), rho0(0.0), soundspeed(0.0), p0(0.0), mu_default(0.0), cut(0.0), tait_b(0.0),
-    kernel(), rigid(0), transport_p(0.0), simd_request(1), specs(new TypeSpecs), kind(nullptr),
+    kernel(), rigid(0), transport_p(0.0), simd_request(1), visc_central(0), specs(new TypeSpecs), kind(nullptr),
     mu_type(nullptr), mu_ij(nullptr), have_solid(0), uniform_mu(1), mu_uniform(0.0), fraction_on_demand(0),
     fraction_flag(0)
 {
@@ -73,6 +74,7 @@ void PairSPHAdamiBase::settings(int narg, char **arg)
   rigid = 0;
   transport_p = 0.0;
   simd_request = 1;
+  visc_central = 0;
   gravity[0] = gravity[1] = gravity[2] = 0.0;
 
   auto number = [&](const char *name, const char *value, bool positive) {
@@ -117,6 +119,16 @@ void PairSPHAdamiBase::settings(int narg, char **arg)
       if (transport_p < 0.0)
         error->all(FLERR, "Pair style sph/adami: transport (the transport velocity's background "
                    "pressure) must be >= 0, got {}", arg[iarg + 1]);
+      iarg += 2;
+    } else if (strcmp(key, "viscous") == 0) {
+      need(1);
+      if (strcmp(arg[iarg + 1], "morris") == 0)
+        visc_central = 0;
+      else if (strcmp(arg[iarg + 1], "central") == 0)
+        visc_central = 1;
+      else
+        error->all(FLERR, "Pair style sph/adami: viscous must be morris or central, got {}",
+                   arg[iarg + 1]);
       iarg += 2;
     } else if (strcmp(key, "gravity") == 0) {
       need(3);

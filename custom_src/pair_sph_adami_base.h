@@ -42,6 +42,7 @@ class PairSPHAdamiBase : public Pair {
   int rigid;            // 1: solid atoms with a molecule ID form rigid bodies
   double transport_p;   // background pressure of the transport velocity p_b (0: keyword off)
   int simd_request;     // keyword simd: yes (default) or no (the CPU loops only)
+  int visc_central;     // keyword viscous: 0 morris (default), 1 central
 
   // type tables, filled by allocate() and resolve_types(); the type ranges as given, behind a
   // pointer so that the KOKKOS twin's functor copies stay plain data

@@ -20,6 +20,10 @@
    omega_s fitted to the velocities of the body's atoms around s (rigid_fit_add and
    rigid_rotation below), and two atoms of one body feel the viscous term with their own
    velocities (the couple that restores the torque of the symmetric stress; see the manual).
+   With "viscous central" the viscous term is the central form 5 (1/n_i^2 + 1/n_j^2) mu
+   (e_ij . (v_i - v_j)) e_ij dW/dr / r (central_viscous_factor below), which conserves the
+   angular momentum of every pair; the couple inside a body is then not needed (central forces
+   between the atoms of one body add up to no force and no torque) and is left out.
    With "transport p_b" (the transport-velocity formulation, Adami, Hu & Adams, J. Comput.
    Phys. 241 (2013) 292, with the volumes V = 1/n) a fluid atom i also collects the
    background-pressure force of every neighbour j, fluid or solid,
@@ -121,6 +125,19 @@ namespace SPHAdamiModel {
     fx = fpress * delx + fvisc * dvx;
     fy = fpress * dely + fvisc * dvy;
     fz = fpress * delz + fvisc * dvz;
+  }
+
+  //! the central form of the viscous term (keyword viscous central): the Morris term's factor
+  //! times 5 (e_ij . dv) e_ij instead of dv, a force along e_ij, so that every pair conserves
+  //! angular momentum; its kernel moments give mu (lap v + 2 grad div v) for mu lap v
+  //! (Monaghan 1997 and Cleary 1998's 2 (d + 2) = 10 with (1/n_i^2 + 1/n_j^2) for 2/(n_i n_j));
+  //! adds fvisc * del to the force: returns that factor
+  SUSP_INLINE double central_viscous_factor(double inv_n2_i, double inv_n2_j, double delx,
+                                            double dely, double delz, double dvx, double dvy,
+                                            double dvz, double rsq, double dwr, double mu)
+  {
+    const double edv = (delx * dvx + dely * dvy + delz * dvz) / rsq;
+    return 5.0 * (inv_n2_i + inv_n2_j) * mu * dwr * edv;
   }
 
   //! the background-pressure force of the transport velocity on i from j, as a factor of

@@ -92,10 +92,14 @@ def support():
 
 
 def pair_style_command(
-    rigid: bool = False, omp: bool = False, simd: bool = True, transport: float | None = None
+    rigid: bool = False,
+    omp: bool = False,
+    simd: bool = True,
+    transport: float | None = None,
+    viscous: str | None = None,
 ) -> str:
     """``transport``: the transport velocity's background pressure p_b [Pa] (keyword
-    transport), or none."""
+    transport), or none; ``viscous``: the keyword viscous (morris or central), or none."""
     p = PARAMS
     g = " ".join(repr(x) for x in p["gravity"])
     return (
@@ -104,6 +108,7 @@ def pair_style_command(
         + (" rigid yes" if rigid else "")
         + ("" if simd else " simd no")
         + (f" transport {transport!r}" if transport is not None else "")
+        + (f" viscous {viscous}" if viscous else "")
     )
 
 
@@ -149,20 +154,21 @@ def setup_lammps(
     fields_every=1,
     transport=None,
     run=True,
+    viscous=None,
 ):
     """Load a configuration into a LAMMPS instance and compute forces (run 0); with
     ``threads``, by sph/adami/omp on that many OpenMP threads; with ``simd=False``, on the
     scalar loops only. ``fix fields`` (fix pair) copies the fields every ``fields_every``
     steps; ``fraction_trigger`` 1 has the style compute the solid fraction on those steps
     only. ``transport``: p_b of the keyword transport; fix fields then also holds the
-    transport force (columns 4-6). ``run=False``: no run 0."""
+    transport force (columns 4-6). ``run=False``: no run 0. ``viscous``: the keyword viscous."""
     rigid = config.get("omega") is not None
     load_atoms(
         lmp, config, "bond" if rigid else "atomic", newton, threads, bodies=(1,) if rigid else ()
     )
     extra = " transport_force 0" if transport is not None else ""
     lmp.commands_string(f"""
-{pair_style_command(rigid, omp=bool(threads), simd=simd, transport=transport)}
+{pair_style_command(rigid, omp=bool(threads), simd=simd, transport=transport, viscous=viscous)}
 pair_coeff * *
 pair_coeff {FLUID2} {FLUID2} viscosity {config.get("mu2", PARAMS["mu2"])!r}
 comm_modify vel yes
@@ -237,11 +243,12 @@ def lammps_fields(lmp):
     return out
 
 
-def reference_fields(config, transport: float | None = None):
+def reference_fields(config, transport: float | None = None, viscous: str = "morris"):
     """The model evaluated pair by pair in NumPy (minimum image on periodic axes); with
     ``transport`` (p_b) also the transport velocity's background-pressure force of the fluid
     atoms, F~_i = -p_b sum_j (1/n_i^2 + 1/n_j^2) dW/dr e_ij over all neighbours j (zero for
-    solid atoms)."""
+    solid atoms). ``viscous="central"``: the viscous term 5 (1/n_i^2 + 1/n_j^2) mu_ij dW/dr /
+    r (e_ij . v_ij) e_ij and no couple between the atoms of a body."""
     p = PARAMS
     x, v, types = config["x"], config["v"], config["type"]
     box = config["box"]
@@ -293,10 +300,14 @@ def reference_fields(config, transport: float | None = None):
     fp = -(P * inv_n2)[:, None] - (P * inv_n2)[None, :]
     fv = (inv_n2[:, None] + inv_n2[None, :]) * mu_ij
     e = d / safe_r[..., None]
-    F = np.einsum("ij,ijk->ik", fp * dW, e) + np.einsum(
-        "ij,ijk->ik", fv * dW / safe_r, V[:, None, :] - V[None, :, :]
-    )
-    if rigid:
+    dV = V[:, None, :] - V[None, :, :]
+    if viscous == "central":
+        F = np.einsum("ij,ijk->ik", fp * dW, e) + np.einsum(
+            "ij,ijk->ik", 5.0 * fv * dW / safe_r * np.einsum("ijk,ijk->ij", e, dV), e
+        )
+    else:
+        F = np.einsum("ij,ijk->ik", fp * dW, e) + np.einsum("ij,ijk->ik", fv * dW / safe_r, dV)
+    if rigid and viscous != "central":
         # viscous couples between atoms of the body, with their own velocities
         same = inside & (r > 0) & in_body[:, None] & in_body[None, :]
         dW_b = np.where(same, dw(safe_r, R), 0.0)

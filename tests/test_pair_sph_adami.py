@@ -61,6 +61,29 @@ def test_forces_match_the_formulas_computed_in_python(new_lammps, config, refere
     assert _rel(fields["solid_fraction"], reference["solid_fraction"]) < 1e-12
 
 
+@pytest.mark.parametrize("rigid", [False, True], ids=["walls", "rigid-body"])
+def test_central_viscous_form_matches_its_formula_and_conserves_angular_momentum(new_lammps, rigid):
+    """viscous central: the forces as the NumPy evaluation gives them (on the scalar loops,
+    which that keyword uses), and, in a box without periodic axes, no total torque: every
+    pair force lies along e_ij. The Morris form's total torque on the same atoms is of the
+    order of its forces times a lattice spacing, so the check can fail."""
+    config = sph_cases.channel_config(omega=(0.0, 3.0, 1.0) if rigid else None)
+    config["periodic"] = (False, False, False)
+    reference = sph_cases.reference_fields(config, viscous="central")
+
+    def forces(viscous):
+        lmp = new_lammps()
+        sph_cases.setup_lammps(lmp, config, viscous=viscous)
+        return sph_cases.lammps_fields(lmp)["f"]
+
+    central, morris = forces("central"), forces("morris")
+    assert _rel(central, reference["f"]) < 1e-10
+    arm = config["x"] - config["x"].mean(axis=0)
+    scale = np.abs(arm).max() * np.abs(central).max()
+    assert np.abs(np.cross(arm, central).sum(axis=0)).max() < 1e-10 * scale
+    assert np.abs(np.cross(arm, morris).sum(axis=0)).max() > 1e-4 * scale
+
+
 def test_solid_fraction_marks_the_inside_of_solids(new_lammps, config):
     """1 deep inside a wall, about 1/2 at a wall's surface, below 1/2 in the fluid."""
     fields = _compute(new_lammps, config)
@@ -317,6 +340,10 @@ BAD_ARGS = [
     (
         "fluid 1 solid 2 rho0 1000 c 0.1 mu 0.1 cutoff 0.0034 transport -1",
         "transport (the transport velocity's background pressure) must be >= 0, got -1",
+    ),
+    (
+        "fluid 1 solid 2 rho0 1000 c 0.1 mu 0.1 cutoff 0.0034 viscous symmetric",
+        "viscous must be morris or central, got symmetric",
     ),
 ]
 

@@ -54,6 +54,9 @@ template <class DeviceType> PairSPHAdamiKokkos<DeviceType>::~PairSPHAdamiKokkos(
 template <class DeviceType> void PairSPHAdamiKokkos<DeviceType>::init_style()
 {
   PairSPHAdamiBase::init_style();
+  if (visc_central)
+    error->all(FLERR, "Pair style sph/adami/kk: viscous central is available in the CPU styles "
+               "(sph/adami, sph/adami/omp) only; use viscous morris");
   if (atom->rmass_flag == 0) {
     atomKK->k_mass.modify_host();
     atomKK->k_mass.template sync<DeviceType>();
