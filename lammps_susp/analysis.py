@@ -326,6 +326,33 @@ def jeffery(out: str | Path, body: int = 1) -> dict:
     return result
 
 
+def sphere_rotation(out: str | Path, body: int = 1, window: float = 0.25) -> dict:
+    """A sphere's rotation in shear against gamma_dot/2 (a torque-free sphere turns with the
+    fluid's rotation, Jeffery's r_e = 1): its angular velocity about the vorticity axis y,
+    averaged over the last ``window`` of the run's duration (after the start, when the
+    fluid's disturbance has spread), over gamma_dot/2."""
+    s = summary(out)
+    info = next((b for b in s.get("bodies", []) if b["index"] == body), None)
+    if info is None:
+        raise SuspError(f"'{out}' has no body {body}")
+    if info["shape"] != "sphere":
+        raise SuspError(f"body {body} ({info['shape']}) is not a sphere")
+    gamma = shear_rate(s)
+    if gamma == 0.0:
+        raise SuspError(f"'{out}' has no shear: the walls do not move relative to each other")
+    traj = body_trajectory(out, body)
+    t = traj.time.to_numpy()
+    late = t >= t[-1] - window * (t[-1] - t[0])
+    ratio = float(traj.wy[late].mean() / (0.5 * gamma))
+    return {
+        "body": body,
+        "shear_rate": gamma,
+        "window": [float(t[late][0]), float(t[-1])],
+        "rate_ratio": ratio,
+        "rate_rel_error": ratio - 1.0,
+    }
+
+
 def rate_fit(t, phi, shear: float, start: float) -> dict | None:
     """dphi/dt = shear/2 (kappa + kappa lambda cos 2 phi) fitted to the samples at t >= start;
     None with fewer than 8 samples or no quarter turn (too little of the orbit to fit)."""

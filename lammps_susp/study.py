@@ -4,8 +4,9 @@ Runs one scene at several resolutions (particles across the channel; body sizes,
 times in metres and seconds stay), or at several box sizes (``box_scales``: the box and the
 channel height scaled at a fixed lattice spacing, the shear rate kept; see
 :func:`at_box_scale`), one after another or side by side, and compares each run with its
-exact solution: a spheroid's Jeffery period (eq. 28) when the scene has one in shear, else
-the channel flow's exact profile (the start-up series from rest, the steady Couette profile
+exact solution: a spheroid's Jeffery period (eq. 28) when the scene has one in shear, a
+sphere's rotation rate against gamma_dot/2 when it has a sphere in shear, else the channel
+flow's exact profile (the start-up series from rest, the steady Couette profile
 for a run started with it, Poiseuille for a body force). Writes ``study.csv``,
 ``study.json`` (with the observed order of convergence, or the period error extrapolated to
 an unbounded box) and log-log plots of the error against wall time and against resolution
@@ -47,6 +48,8 @@ COLUMNS = [
     "n_half_periods",
     "mean_rate_ratio",
     "strain_coefficient",
+    "rotation_rate_ratio",
+    "rotation_rel_error",
     "profile_max_error",
 ]
 #: exponent p of the box-size extrapolation e(s) = e_inf + C s^-p: a force-free body's
@@ -112,6 +115,12 @@ def at_box_scale(scene: Scene, scale: float) -> Scene:
     return scene_from_dict(data, source=scene.source)
 
 
+def _sphere_in_shear(summary: dict) -> int | None:
+    if analysis.shear_rate(summary) == 0.0:
+        return None
+    return next((b["index"] for b in summary.get("bodies", []) if b["shape"] == "sphere"), None)
+
+
 def _spheroid_in_shear(summary: dict) -> int | None:
     if analysis.shear_rate(summary) == 0.0:
         return None
@@ -145,9 +154,12 @@ def measure(out: Path) -> dict:
         "n_half_periods": None,
         "mean_rate_ratio": None,
         "strain_coefficient": None,
+        "rotation_rate_ratio": None,
+        "rotation_rel_error": None,
         "profile_max_error": None,
     }
     body = _spheroid_in_shear(s)
+    sphere = _sphere_in_shear(s) if body is None else None
     if body is not None:
         j = analysis.jeffery(out, body)
         row.update(
@@ -161,6 +173,9 @@ def measure(out: Path) -> dict:
                 mean_rate_ratio=j["rate_fit"]["mean_rate_ratio"],
                 strain_coefficient=j["rate_fit"]["strain_coefficient"],
             )
+    elif sphere is not None:
+        r = analysis.sphere_rotation(out, sphere)
+        row.update(rotation_rate_ratio=r["rate_ratio"], rotation_rel_error=r["rate_rel_error"])
     elif not s.get("bodies"):
         df = analysis.profile_vs_theory(out)
         df = df[df.time > 0]
@@ -274,7 +289,10 @@ def study(
     if box_scales:
         for row, s in zip(rows, box_scales):
             row["box_scale"] = s
-    key = "period_rel_error" if rows[0]["period_rel_error"] is not None else "profile_max_error"
+    key = next(
+        (k for k in ("period_rel_error", "rotation_rel_error") if rows[0][k] is not None),
+        "profile_max_error",
+    )
     with open(out / "study.csv", "w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=COLUMNS)
         writer.writeheader()
@@ -335,7 +353,10 @@ def _plot(out: Path, rows: list[dict], key: str, order: float | None) -> None:
     good = [r for r in rows if r[key] is not None]
     if not good:
         return
-    label = "|period error| [-]" if key == "period_rel_error" else "max $|v_x$ error$|/U$ [-]"
+    label = {
+        "period_rel_error": "|period error| [-]",
+        "rotation_rel_error": r"|$\omega_y/(\dot\gamma/2) - 1$| [-]",
+    }.get(key, "max $|v_x$ error$|/U$ [-]")
     for x_key, name, xlabel in (
         ("wall_time_s", "study_error_vs_time", "wall time [s]"),
         ("resolution", "study_error_vs_resolution", "particles across H [-]"),
@@ -380,7 +401,12 @@ def _plot_box(out: Path, rows: list[dict], scales: list[float], key: str, fit: d
                 label=f"fit, unbounded {100.0 * fit['error_unbounded']:+.2f} %",
             )
         ax.set_xlabel(f"(H/H$_0$)$^{{-{BOX_EXPONENT:g}}}$ [-]")
-        ax.set_ylabel("period error [%]" if key == "period_rel_error" else "error [%]")
+        ax.set_ylabel(
+            {
+                "period_rel_error": "period error [%]",
+                "rotation_rel_error": "rotation rate error [%]",
+            }.get(key, "error [%]")
+        )
         ax.legend()
         style.save(fig, out, "study_error_vs_box", ("png",))
 
@@ -399,7 +425,7 @@ def format_result(result: dict) -> str:
     if box:
         fit = result.get("box_extrapolation")
         if fit is None:
-            lines.append("unbounded box: - (fewer than two measured periods)")
+            lines.append("unbounded box: - (fewer than two measured cases)")
         else:
             se = fit["standard_error"]
             lines.append(

@@ -13,6 +13,7 @@ import pandas as pd
 import pytest
 
 from lammps_susp import analysis, run, scene_from_dict, theory
+from conftest import EXAMPLES
 from test_scene import BASE
 
 pytestmark = pytest.mark.validation
@@ -33,7 +34,8 @@ def scene(lx, ly, body, end_time, viscosity=0.1, output_interval=0.02, **extra):
 def test_sphere_on_the_centre_plane_turns_at_half_the_shear_rate(tmp_path):
     """Sphere radius 4 dx (280 particles) in a 24 x 24 dx box, Re_p = gamma a^2/nu = 0.08:
     after 0.3 s (7 viscous times a^2/nu) omega_y within 3 % of gamma_dot/2 = 1 rad/s.
-    Seen: 0.978 (confinement 2a/H = 0.4 slows a sphere by about that much)."""
+    Seen: 0.980 (confinement 2a/H = 0.4 and the periodic images slow a sphere by about that
+    much; the box-size test below separates them)."""
     body = {"shape": "sphere", "radius": 4 * DX, "center": [0.006, 0.006, 0.005]}
     result = run(scene(0.012, 0.012, body, 0.3), tmp_path / "out", np=2, progress=False)
     traj = analysis.body_trajectory(result.out, 1)
@@ -42,6 +44,31 @@ def test_sphere_on_the_centre_plane_turns_at_half_the_shear_rate(tmp_path):
     # it stays on the centre plane and does not drift or tumble out of the plane
     assert abs(traj.z.iloc[-1] - 0.005) < 0.01 * DX
     assert abs(traj.wx).max() < 1e-6 and abs(traj.wz).max() < 1e-6
+
+
+def test_sphere_turns_at_half_the_shear_rate_in_an_unbounded_box(tmp_path):
+    """examples/sphere-rotation.toml (the sphere above, 0.9 s) in boxes 1, 1.25 and 1.5 times
+    as large (24 x 24 x 20 dx to 36 x 36 x 30 dx, the same dx and shear rate), omega_y
+    averaged over the last quarter of the run, extrapolated to an unbounded box by e(s) =
+    e_inf + C s^-3 (lammps-susp study --box-scales; a torque-free sphere's disturbance is a
+    stresslet, whose images' velocity gradient at the sphere decays as s^-3): within 1 % of
+    gamma_dot/2 (seen: -0.49 %; the s^-2 fit +0.01 %). The walls and the periodic images
+    slow it in each box (seen: -2.2 %, -1.5 %, -1.0 %). About 6 minutes here."""
+    from lammps_susp.study import study
+
+    result = study(
+        EXAMPLES / "sphere-rotation.toml",
+        None,
+        tmp_path / "study",
+        box_scales=[1.0, 1.25, 1.5],
+        np_per_case=2,
+        progress=False,
+    )
+    assert result["error"] == "rotation_rel_error"
+    errors = [case["rotation_rel_error"] for case in result["cases"]]
+    assert errors[0] < errors[-1] < 0.0, errors  # confinement slows it, less in larger boxes
+    unbounded = result["box_extrapolation"]["error_unbounded"]
+    assert abs(unbounded) <= 0.01, result["box_extrapolation"]
 
 
 def _settling(tmp_path, density, name):
@@ -112,17 +139,14 @@ def spheroid_scene(lx_dx, ly_dx, end_time, sound_speed=None, dt=None):
     of a channel 30 dx high, lx_dx x ly_dx lattice spacings across (2a/H = 0.3), Re_p =
     gamma a^2/nu = 0.38, axis in the flow-gradient plane starting at phi = -0.4 rad; the axis
     first passes phi = 0 at 0.3 s, then every half period (3.4 s by eq. 28). Sound speed c
-    as given, or lammps-susp's own (0.15 m/s, from the wall speed); background pressure 0.01
-    rho0 c^2, the authors' choice: the default 0.05 rho0 c^2 lengthens the half period by 2.6
-    points more (docs/bodies.md, Accuracy of discretised bodies). Time step dt as given, or
-    lammps-susp's own."""
+    as given, or lammps-susp's own (0.15 m/s, from the wall speed); the fluid's pressures
+    lammps-susp's own for a scene with bodies (the transport velocity with p_b = rho0 c^2, no
+    background pressure: docs/bodies.md). Time step dt as given, or lammps-susp's own."""
     h = 30 * DX
     data = copy.deepcopy(BASE)
     data["domain"].update(lx=lx_dx * DX, ly=ly_dx * DX, height=h, resolution=30)
     c = sound_speed or 0.15
-    data["fluid"].update(
-        viscosity=0.0267, initial_velocity="couette", background_pressure=0.01 * 1000.0 * c**2
-    )
+    data["fluid"].update(viscosity=0.0267, initial_velocity="couette")
     if sound_speed:
         data["fluid"]["sound_speed"] = sound_speed
     data["walls"] = {"speed": SHEAR * h / 2}
@@ -157,8 +181,7 @@ def spheroid(tmp_path_factory):
     (five times the wall speed), and dt = 2.5 ms (0.88 of eq. 26's acoustic limit; the
     default takes 0.8): the steps of a box this size fit in CI (5 minutes here). dt does not
     move the period (half of it: the same to 1e-5), c hardly (0.3 points between c and c/2 at
-    equal p0 in Pa); p0 = 0.01 rho0 c^2 follows c and so is 4 times smaller in Pa, which
-    shortens the period as a smaller p0 does (docs/bodies.md, Accuracy of discretised bodies)."""
+    equal p0 in Pa; docs/bodies.md, Accuracy of discretised bodies)."""
     out = tmp_path_factory.mktemp("spheroid") / "out"
     run(spheroid_scene(40, 32, 7.6, sound_speed=0.075, dt=0.0025), out, np=2, progress=False)
     return analysis.jeffery(out), analysis.body_trajectory(out)
@@ -167,7 +190,7 @@ def spheroid(tmp_path_factory):
 def test_spheroid_turns_in_its_jeffery_orbit(spheroid):
     """Regression guard for the orbit: the axis stays in the flow-gradient plane, turns the
     right way all along, and the period (the two half periods) is within 10 % of eq. 28
-    (seen: +4.5 %)."""
+    (seen: +3.2 %)."""
     result, traj = spheroid
     assert result["n_half_periods"] == 2
     assert np.allclose(traj.theta, math.pi / 2, atol=1e-6)
@@ -178,22 +201,24 @@ def test_spheroid_turns_in_its_jeffery_orbit(spheroid):
 
 def test_spheroid_half_period_within_5_percent_of_eq_28(spheroid):
     """Resolution 30 (a = 4.5 dx, b = 3 dx), Re_p 0.38, box 40 x 32 x 30 dx. The second half
-    period, after the start transient, within 5 % of eq. 28 (seen: +4.3 %; the first half
-    period +4.8 %), and the mean rotation (rate fit) within 3 % of gamma_dot/2 (seen 0.984).
-    What is left is the discretised body's strain coefficient (lambda 0.44 against eq. 27's
-    0.385; it converges at first order with the resolution) and the periodic images; which
+    period, after the start transient, within 4 % of eq. 28 (seen: +3.1 %, the first half
+    period +3.1 %; without the transport velocity and with p0 = 0.01 rho0 c^2 +4.3 % and
+    +4.8 %), and the mean rotation (rate fit) within 2 % of gamma_dot/2 (seen 0.991). What is
+    left is the discretised body's strain coefficient (lambda 0.429 against eq. 27's 0.385; it
+    converges at about first order with the resolution) and the box (half a point); which
     lattice sites the body takes moves a half period by about 1 point (docs/bodies.md)."""
     result, _ = spheroid
     error = _second_half_period_error(result)
-    assert abs(error) <= 0.05, error
-    assert abs(result["rate_fit"]["mean_rate_ratio"] - 1.0) <= 0.03, result["rate_fit"]
+    assert abs(error) <= 0.04, error
+    assert abs(result["rate_fit"]["mean_rate_ratio"] - 1.0) <= 0.02, result["rate_fit"]
 
 
 @pytest.mark.slow
 def test_spheroid_in_a_wider_box_turns_within_5_percent_of_eq_28(tmp_path):
     """The CI test's spheroid in a box 48 x 32 dx across (46 000 particles), 8 s, the
     default dt: the periodic images along the flow further off, the second half period
-    closer to eq. 28 (seen: +3.8 % against +4.3 %; the first +4.9 %), the mean rotation
+    closer to eq. 28 (seen with p0 = 0.01 rho0 c^2 and without the transport velocity, before
+    they became the defaults: +3.8 % against +4.3 %; the first +4.9 %), the mean rotation
     within 3 % (seen 0.988). 6.3 minutes here."""
     out = tmp_path / "out"
     run(spheroid_scene(48, 32, 8.0, sound_speed=0.075), out, np=2, progress=False)
