@@ -867,7 +867,10 @@ def plot_study_resolution(out: Path, rows: list[dict], key: str, order: float | 
     good = [r for r in rows if r[key] is not None]
     if not good:
         return
-    label = "|period error| [-]" if key == "period_rel_error" else "max $|v_x$ error$|/U$ [-]"
+    label = {
+        "period_rel_error": "|period error| [-]",
+        "rotation_rel_error": r"|$\omega_y/(\dot\gamma/2) - 1$| [-]",
+    }.get(key, "max $|v_x$ error$|/U$ [-]")
     for x_key, name, xlabel in (
         ("wall_time_s", "study_error_vs_time", "wall time [s]"),
         ("resolution", "study_error_vs_resolution", "particles across H [-]"),
@@ -916,6 +919,11 @@ def plot_study_box(
                 label=f"fit, unbounded {100.0 * fit['error_unbounded']:+.2f} %",
             )
         ax.set_xlabel(f"(H/H$_0$)$^{{-{BOX_EXPONENT:g}}}$ [-]")
-        ax.set_ylabel("period error [%]" if key == "period_rel_error" else "error [%]")
+        ax.set_ylabel(
+            {
+                "period_rel_error": "period error [%]",
+                "rotation_rel_error": "rotation rate error [%]",
+            }.get(key, "error [%]")
+        )
         ax.legend()
         style.save(fig, out, "study_error_vs_box", ("png",))
