@@ -215,7 +215,8 @@ def transport_pressure(scene: Scene, c: float) -> float:
     given = scene.fluid.transport_pressure
     if given is not None:
         return given
-    return TRANSPORT_PRESSURE_FACTOR * scene.fluid.density * c * c if scene.bodies else 0.0
+    with_bodies = bool(scene.bodies or scene.populations)
+    return TRANSPORT_PRESSURE_FACTOR * scene.fluid.density * c * c if with_bodies else 0.0
 
 
 def background_pressure(scene: Scene, c: float, p_b: float) -> float:

@@ -18,6 +18,43 @@ def test_speed_of_sound_from_the_wall_speed():
     assert num.mach == pytest.approx(0.1, rel=1e-12)
 
 
+@pytest.mark.parametrize("placed", ["bodies", "random_bodies"])
+def test_scenes_with_bodies_get_the_transport_velocity_and_no_background_pressure(placed):
+    """p_b = rho0 c^2 and p0 = 0 (the hydrostatic head with gravity) for bodies, listed or
+    drawn; a given value of either wins; without bodies p_b = 0 and p0 = 0.05 rho0 c^2."""
+    data = modified("domain.lx", 0.012)
+    data["domain"]["ly"] = 0.012
+    sphere = {"shape": "sphere", "radius": 0.001}
+    if placed == "bodies":
+        data["bodies"] = [{**sphere, "center": [0.006, 0.006, 0.005]}]
+    else:
+        data["random_bodies"] = [{**sphere, "count": 1}]
+    num = prepare(scene_from_dict(data)).numerics
+    assert num.transport_pressure == pytest.approx(1000 * 0.1**2, rel=1e-12)
+    assert num.background_pressure == 0.0
+    data["body_force"] = {"acceleration": [0.0, 0.0, -0.5]}
+    data["fluid"]["sound_speed"] = 0.1
+    num = prepare(scene_from_dict(data)).numerics
+    assert num.background_pressure == pytest.approx(1000 * 0.5 * 0.01, rel=1e-12)
+    data["fluid"].update(transport_pressure=0.0)
+    num = prepare(scene_from_dict(data)).numerics
+    assert num.transport_pressure == 0.0  # then p0 = max(0.05 rho0 c^2, the head)
+    assert num.background_pressure == pytest.approx(1000 * 0.5 * 0.01, rel=1e-12)
+    data.pop("body_force")
+    num = prepare(scene_from_dict(data)).numerics
+    assert num.background_pressure == pytest.approx(0.05 * 1000 * 0.1**2, rel=1e-12)
+    data["fluid"].update(transport_pressure=3.0, background_pressure=0.25)
+    num = prepare(scene_from_dict(data)).numerics
+    assert (num.transport_pressure, num.background_pressure) == (3.0, 0.25)
+    assert prepare(scene_from_dict(BASE)).numerics.transport_pressure == 0.0
+
+
+def test_pair_viscosity_is_mu_over_the_lattice_laplacian_factor():
+    num = prepare(scene_from_dict(BASE)).numerics
+    assert num.viscosity == 0.1
+    assert num.pair_viscosity == pytest.approx(0.1 / 0.9979098477759507, rel=1e-12)
+
+
 def test_speed_of_sound_from_the_body_force():
     data = modified("walls.speed", 0.0)
     data["body_force"] = {"acceleration": [0.08, 0.0, 0.0]}

@@ -145,7 +145,6 @@ def spheroid_scene(lx_dx, ly_dx, end_time, sound_speed=None, dt=None):
     h = 30 * DX
     data = copy.deepcopy(BASE)
     data["domain"].update(lx=lx_dx * DX, ly=ly_dx * DX, height=h, resolution=30)
-    c = sound_speed or 0.15
     data["fluid"].update(viscosity=0.0267, initial_velocity="couette")
     if sound_speed:
         data["fluid"]["sound_speed"] = sound_speed
