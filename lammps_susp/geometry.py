@@ -17,7 +17,7 @@ import numpy as np
 from .errors import SceneError
 from .kernel import SUPPORT_FACTOR, WALL_LAYERS, lattice_number_density
 from .orientation import rotation_matrix
-from .scene import Body, Scene
+from .scene import Body, Scene, half_axes
 
 #: fluid sites closer than this (in lattice spacings) to a body particle are removed: lattice
 #: bodies sit on fluid sites (distance 0, the next site is 1 dx away); off-lattice point sets
@@ -173,15 +173,6 @@ def build_geometry(scene: Scene) -> Geometry:
         bodies = _place_populations(scene, geo, bodies)
     removed = _removed_fluid_sites(bodies, geo)
     return Geometry(**{**geo.__dict__, "bodies": bodies, "n_fluid_removed": removed})
-
-
-def half_axes(shape: str, sizes: dict) -> tuple[float, float, float]:
-    """Half-axes (a, b, c) of a sphere (radius), spheroid (a, b) or ellipsoid (a, b, c)."""
-    if shape == "sphere":
-        return (sizes["radius"],) * 3
-    if shape == "spheroid":
-        return (sizes["a"], sizes["b"], sizes["b"])
-    return (sizes["a"], sizes["b"], sizes["c"])
 
 
 def random_quaternion(rng: np.random.Generator) -> tuple[float, float, float, float]:

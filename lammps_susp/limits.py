@@ -108,7 +108,7 @@ def estimate(scene: Scene) -> Estimate:
         if pop.points is not None:
             each = float(len(pop.points))
         else:
-            from .geometry import half_axes
+            from .scene import half_axes
 
             mean = {k: spec.mean for k, spec in pop.sizes.items()}
             each = _ellipsoid_particles(half_axes(pop.shape, mean), dx)

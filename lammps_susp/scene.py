@@ -354,7 +354,8 @@ def _shape(
 _SIZE_KEYS = {"sphere": ("radius",), "spheroid": ("a", "b"), "ellipsoid": ("a", "b", "c")}
 
 
-def _half_axes(shape: str, values: dict) -> Vector:
+def half_axes(shape: str, values: dict) -> Vector:
+    """Half-axes (a, b, c) of a sphere (radius), spheroid (a, b) or ellipsoid (a, b, c)."""
     if shape == "sphere":
         return (values["radius"],) * 3
     if shape == "spheroid":
@@ -388,16 +389,16 @@ def _orientation(table: schema.BodyTable | schema.PopulationTable) -> Quaternion
 def _body(table: schema.BodyTable, index: int, domain: Domain, source: str) -> Body:
     where = _Where(source, f"[[bodies]] #{index}")
     sizes, points, points_file = _shape(table, where)
-    half_axes = (
-        _half_axes(table.shape, {k: v.p1 for k, v in sizes.items()})
+    axes = (
+        half_axes(table.shape, {k: v.p1 for k, v in sizes.items()})
         if table.shape != "points"
         else (sizes["a"].p1, sizes["b"].p1, sizes["c"].p1)
     )
-    _check_thickness(where, table.shape, min(half_axes), domain.spacing)
+    _check_thickness(where, table.shape, min(axes), domain.spacing)
     return Body(
         index=index,
         shape=table.shape,
-        half_axes=half_axes,
+        half_axes=axes,
         center=table.center,
         orientation=_orientation(table),
         density=table.density,
