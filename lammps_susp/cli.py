@@ -42,6 +42,9 @@ EPILOG = {
     "render": """examples:
   lammps-susp render scene.toml > in.lmp && lmp -in in.lmp
 """,
+    "schema": """examples:
+  lammps-susp schema > scene.schema.json    # for an editor: docs/scenes.md says how
+""",
     "info": """examples:
   lammps-susp info
 """,
@@ -315,6 +318,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("output", help="output folder of a run")
     p.add_argument("--body", type=_positive_int, default=1, help="body index (default 1)")
 
+    command(
+        "schema",
+        "print the JSON Schema of a scene file",
+        "Print the JSON Schema of a scene file (generated from the schema that validates "
+        "scenes), for editors that check TOML against one.",
+    )
     command("info", "show the installation (LAMMPS, plugin, mpirun)")
 
     p = command(
@@ -647,6 +656,13 @@ def _cmd_build_lammps(args) -> int:
     return 0
 
 
+def _cmd_schema(_args) -> int:
+    from .scene_schema import json_schema_text
+
+    sys.stdout.write(json_schema_text())
+    return 0
+
+
 def _cmd_info(_args) -> int:
     from . import __version__, _env
 
@@ -690,6 +706,7 @@ def main(argv: list[str] | None = None) -> int:
         "run": _cmd_run,
         "render": _cmd_render,
         "info": _cmd_info,
+        "schema": _cmd_schema,
         "analyze": _cmd_analyze,
         "check": _cmd_check,
         "plot": _cmd_plot,

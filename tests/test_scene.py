@@ -159,6 +159,13 @@ def test_the_committed_json_schema_is_the_generated_one():
     assert SCHEMA_FILE.read_text(encoding="utf-8") == scene_schema.json_schema_text()
 
 
+def test_the_schema_command_prints_the_committed_json_schema():
+    proc = run_cli("schema")
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout == SCHEMA_FILE.read_text(encoding="utf-8")
+    assert json.loads(proc.stdout)["title"]
+
+
 def test_the_json_schema_accepts_the_examples_and_refuses_what_the_reader_refuses():
     jsonschema = pytest.importorskip("jsonschema")
     validator = jsonschema.Draft202012Validator(json.loads(SCHEMA_FILE.read_text()))
