@@ -139,7 +139,8 @@ SPHERE_IN_SHEAR = {
     **BASE_SCENE,
     "scene": {"name": "kokkos-sphere"},
     "domain": {"lx": 0.008, "ly": 0.008, "height": 0.01, "resolution": 20},
-    "fluid": {**BASE_SCENE["fluid"], "initial_velocity": "couette"},
+    # without the transport velocity, which lammps-susp would give a scene with bodies
+    "fluid": {**BASE_SCENE["fluid"], "initial_velocity": "couette", "transport_pressure": 0.0},
     "bodies": [{"shape": "sphere", "radius": 0.0015, "center": [0.004, 0.004, 0.0045]}],
     "run": {"end_time": 0.01, "output_interval": 0.0025},
 }
