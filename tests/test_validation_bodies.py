@@ -188,7 +188,7 @@ def spheroid(tmp_path_factory):
 def test_spheroid_turns_in_its_jeffery_orbit(spheroid):
     """Regression guard for the orbit: the axis stays in the flow-gradient plane, turns the
     right way all along, and the period (the two half periods) is within 10 % of eq. 28
-    (seen: +3.2 %)."""
+    (seen: +3.1 %)."""
     result, traj = spheroid
     assert result["n_half_periods"] == 2
     assert np.allclose(traj.theta, math.pi / 2, atol=1e-6)
@@ -197,13 +197,13 @@ def test_spheroid_turns_in_its_jeffery_orbit(spheroid):
     assert np.all(np.diff(phi) > 0)  # dphi/dt > 0 all along (eq. 27)
 
 
-def test_spheroid_half_period_within_5_percent_of_eq_28(spheroid):
+def test_spheroid_half_period_within_4_percent_of_eq_28(spheroid):
     """Resolution 30 (a = 4.5 dx, b = 3 dx), Re_p 0.38, box 40 x 32 x 30 dx. The second half
     period, after the start transient, within 4 % of eq. 28 (seen: +3.1 %, the first half
-    period +3.1 %; without the transport velocity and with p0 = 0.01 rho0 c^2 +4.3 % and
-    +4.8 %), and the mean rotation (rate fit) within 2 % of gamma_dot/2 (seen 0.991). What is
+    period +3.2 %; without the transport velocity and with p0 = 0.01 rho0 c^2 +4.3 % and
+    +4.8 %), and the mean rotation (rate fit) within 2 % of gamma_dot/2 (seen 0.992). What is
     left is the discretised body's strain coefficient (lambda 0.429 against eq. 27's 0.385; it
-    converges at about first order with the resolution) and the box (half a point); which
+    shrinks slowly with the resolution, docs/bodies.md) and the box (half a point); which
     lattice sites the body takes moves a half period by about 1 point (docs/bodies.md)."""
     result, _ = spheroid
     error = _second_half_period_error(result)
