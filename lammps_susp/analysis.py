@@ -271,17 +271,29 @@ def aspect_ratio(body: dict) -> float:
     return a / b
 
 
+def _body_info(out: str | Path, s: dict, body: int) -> dict:
+    """The summary's record of body ``body``; SuspError when the run has none."""
+    info = next((b for b in s.get("bodies", []) if b["index"] == body), None)
+    if info is None:
+        raise SuspError(f"'{out}' has no body {body}")
+    return info
+
+
+def _shear(out: str | Path, s: dict) -> float:
+    """The run's shear rate; SuspError when its walls do not shear the fluid."""
+    gamma = shear_rate(s)
+    if gamma == 0.0:
+        raise SuspError(f"'{out}' has no shear: the walls do not move relative to each other")
+    return gamma
+
+
 def orbit(
     out: str | Path, body: int
 ) -> tuple[dict, dict, float, float, pd.DataFrame, np.ndarray, np.ndarray]:
     """What a Jeffery analysis needs: summary, body info, shear rate, r_e, time, phi(t)."""
     s = summary(out)
-    info = next((b for b in s.get("bodies", []) if b["index"] == body), None)
-    if info is None:
-        raise SuspError(f"'{out}' has no body {body}")
-    gamma = shear_rate(s)
-    if gamma == 0.0:
-        raise SuspError(f"'{out}' has no shear: the walls do not move relative to each other")
+    info = _body_info(out, s, body)
+    gamma = _shear(out, s)
     traj = body_trajectory(out, body)
     # phi increases for a positive shear rate (eq. 27): flip it for a negative one
     phi = unwrapped_angle(traj.phi.to_numpy()) * np.sign(gamma)
@@ -339,14 +351,10 @@ def sphere_rotation(out: str | Path, body: int = 1, window: float = 0.25) -> dic
     averaged over the last ``window`` of the run's duration (after the start, when the
     fluid's disturbance has spread), over gamma_dot/2."""
     s = summary(out)
-    info = next((b for b in s.get("bodies", []) if b["index"] == body), None)
-    if info is None:
-        raise SuspError(f"'{out}' has no body {body}")
+    info = _body_info(out, s, body)
     if info["shape"] != "sphere":
         raise SuspError(f"body {body} ({info['shape']}) is not a sphere")
-    gamma = shear_rate(s)
-    if gamma == 0.0:
-        raise SuspError(f"'{out}' has no shear: the walls do not move relative to each other")
+    gamma = _shear(out, s)
     traj = body_trajectory(out, body)
     t = traj.time.to_numpy()
     late = t >= t[-1] - window * (t[-1] - t[0])
@@ -396,9 +404,7 @@ def surface_standoff(
     (its sides; an oblate spheroid's rim), with the number of frames used and the values
     of each frame (``frames_table``: time, axis, equator)."""
     s = summary(out)
-    info = next((b for b in s.get("bodies", []) if b["index"] == body), None)
-    if info is None:
-        raise SuspError(f"'{out}' has no body {body}")
+    info = _body_info(out, s, body)
     a, b, c = info["half_axes"]
     if info["shape"] not in ("spheroid", "ellipsoid") or not np.isclose(b, c):
         raise SuspError(f"body {body} ({info['shape']}) is not a spheroid")

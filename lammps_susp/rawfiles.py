@@ -22,6 +22,11 @@ from .quoting import shown
 from .theory import shear_rate
 
 
+#: what each frame of bodies.lammps must hold: bodies.csv's columns but the time (the
+#: frame's step gives it) and the axis and angles (derived from the quaternion)
+RAW_BODY_COLUMNS = tuple(BODY_COLUMNS[BODY_COLUMNS.index("body") : BODY_COLUMNS.index("ax")])
+
+
 def _damaged(path: Path, number: int, what: str) -> DamagedOutputError:
     return DamagedOutputError(f"{shown(path)} is damaged at line {number}: {what}")
 
@@ -202,29 +207,7 @@ def write_bodies_csv(raw: Path, out: Path, dt: float, orientations: dict[int, li
         writer.writerow(BODY_COLUMNS)
         for step, columns, rows in frames:
             col = {name: k for k, name in enumerate(columns)}
-            missing = [
-                c
-                for c in (
-                    "body",
-                    "x",
-                    "y",
-                    "z",
-                    "vx",
-                    "vy",
-                    "vz",
-                    "wx",
-                    "wy",
-                    "wz",
-                    "qw",
-                    "qx",
-                    "qy",
-                    "qz",
-                    "fx",
-                    "fy",
-                    "fz",
-                )
-                if c not in col
-            ]
+            missing = [c for c in RAW_BODY_COLUMNS if c not in col]
             if missing:
                 raise DamagedOutputError(
                     f"{shown(raw)} is damaged: the frame of step {step} "
