@@ -669,8 +669,7 @@ def _cmd_info(_args) -> int:
     _env.prepare()
     from lammps import lammps
 
-    lmp = lammps(cmdargs=["-nocite", "-log", "none", "-screen", "none"])
-    try:
+    with lammps(cmdargs=["-nocite", "-log", "none", "-screen", "none"]) as lmp:
         styles = [s for s in lmp.available_styles("pair") if s.startswith("sph/adami")]
         print(f"lammps-susp {__version__}")
         print(
@@ -682,8 +681,6 @@ def _cmd_info(_args) -> int:
         )
         print(f"mpirun: {_env.mpirun()}")
         return 0 if styles else 1
-    finally:
-        lmp.close()
 
 
 def _one_line(err: object) -> str:

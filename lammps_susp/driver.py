@@ -1,10 +1,13 @@
 """Drive one LAMMPS run from a prepared output folder (``input.lmp`` + ``job.json``).
 
 Runs on every MPI rank the same way (``python -m lammps_susp.driver OUT`` under mpirun, or
-in-process for one rank); rank 0 shows the progress and, after the run, has the outputs
-layer (:func:`lammps_susp.rawfiles.convert`) make the CSV files and writes ``summary.json``. The run is split into chunks of steps so that progress can be shown and
-the monitors checked; dumps and averages are keyed on the timestep, so chunking changes no
-result. SIGINT or SIGTERM end it at the next output step (StopRequests, fix susp/stop).
+in-process for one rank). LAMMPS reads the folder's input as it was rendered (with ``-var
+driver yes``, which leaves the run's steps, and for a resume the restart file, to this
+driver); the driver runs the steps in chunks, so that progress can be shown and the
+monitors checked (dumps and averages are keyed on the timestep: chunking changes no
+result). When LAMMPS is closed, rank 0 has the outputs layer (:func:`lammps_susp.rawfiles.
+finish`) make the CSV files and summary.json. SIGINT or SIGTERM end the run at the next
+output step (StopRequests, fix susp/stop).
 
 At the end of each chunk every rank learns whether to stop from rank 0: rank 0 reads one of
 two package files (data/continue.lmp or data/stop.lmp) through LAMMPS's input reader, which
@@ -24,12 +27,11 @@ import threading
 import time
 from pathlib import Path
 from collections.abc import Callable
-from typing import Any, cast
+from typing import Any
 
 from . import _env, outputs, rawfiles
 from .errors import DamagedOutputError, LammpsRunError, OutputWriteError, SetupError
 
-RUN_MARKER = "# ---- run\n"
 #: about this many progress updates per run (chunks of steps; identical on every rank)
 PROGRESS_UPDATES = 200
 
@@ -65,14 +67,6 @@ def kokkos_arguments(backend: str, threads: int, gpus: int) -> list[str]:
     if backend == "cuda":
         args += ["gpu/aware", "off"]
     return args
-
-
-def split_run(text: str) -> str:
-    """The input without its final run section."""
-    head, sep, _ = text.rpartition(RUN_MARKER)
-    if not sep:
-        raise LammpsRunError(f"input has no '{RUN_MARKER.strip()}' section")
-    return head
 
 
 class _Progress:
@@ -259,15 +253,6 @@ def agree_to_stop(lmp: Any, me: int, stop: bool) -> bool:
     return lmp.extract_variable(STOP_VARIABLE) != 0
 
 
-def split_restart(text: str) -> tuple[str, str]:
-    """A resume input cut after its read_restart line: what reads the restart file, and the
-    rest (which opens the output files)."""
-    match = re.search(r"^read_restart\b.*\n", text, flags=re.M)
-    if match is None:
-        raise LammpsRunError(f"{outputs.RESUME_INPUT} has no read_restart command")
-    return text[: match.end()], text[match.end() :]
-
-
 class _Restarts:
     """The two periodic restart files in turn, and progress.json naming the newest complete
     one and what each complete one holds (written by rank 0). Before a file is written
@@ -398,7 +383,9 @@ def _execute(
             raise SetupError(f"plugin {_env.PLUGIN_FILE} is missing: {_env.PLUGIN_ADVICE}")
     from lammps import lammps
 
+    # driver yes: the input leaves the restart file and the steps to this driver
     args = ["-nocite", "-screen", "none", "-log", "none", "-var", "out", str(out)]
+    args += ["-var", "driver", "yes"]
     threads = int(job.get("threads", 1))
     if kokkos:
         args += kokkos_arguments(kokkos["backend"], threads, kokkos.get("gpus") or 1)
@@ -410,26 +397,73 @@ def _execute(
         # complete and holding its recorded step, else the older one; before anything is cut
         state = outputs.resume_point(out, names=[resume_from] if resume_from else None)
         args += ["-var", "restart", str(out / state["restart"])]
-    lmp = lammps(cmdargs=args)
+    report = finalize_mpi and os.environ.get(STATUS_ENV) == "1"
+    try:
+        with lammps(cmdargs=args) as lmp:
+            run, aborting = _run(lmp, out, job, state, stop, progress, report)
+            if aborting:
+                # an error on some ranks only (LAMMPS's MPIAbortException): the others wait
+                # in a collective call that this rank will not make, so the job must end;
+                # mpirun sees this rank leave without MPI_Finalize and ends the others
+                _finish(out, job, run, report, aborting=True)
+                sys.stdout.flush()
+                sys.stderr.flush()
+                os._exit(1)
+    except (DamagedOutputError, OutputWriteError):  # the outputs could not be cut back
+        if finalize_mpi:
+            lmp.finalize()
+        raise
+    try:
+        summary = _finish(out, job, run, report)  # LAMMPS is closed: its files are complete
+    finally:
+        if finalize_mpi:
+            # every rank waits here until rank 0 has written the outputs: a rank that left
+            # before would make mpirun kill the others
+            lmp.finalize()
+    return summary
+
+
+def _finish(
+    out: Path, job: outputs.Job, run: outputs.RunRecord, report: bool, aborting: bool = False
+) -> outputs.Summary:
+    """The outputs layer after the run (rank 0: the CSV files, then summary.json), and the
+    status for the runner (an aborting rank's error is the news)."""
+    if run.rank == 0:
+        summary = rawfiles.finish(out, job, run)
+    else:
+        summary = rawfiles.summary_of(job, run)
+    if report and (run.rank == 0 or aborting):
+        _mark(STATUS_MARKER, {"status": summary["status"]})
+    return summary
+
+
+def _run(
+    lmp: Any,
+    out: Path,
+    job: outputs.Job,
+    state: dict[str, Any] | None,
+    stop: StopRequests,
+    progress: bool,
+    report: bool,
+) -> tuple[outputs.RunRecord, bool]:
+    """Set the run up from the folder's input (input.lmp, or the restart file and
+    resume.lmp) and run its steps in chunks; what it did, and whether this rank must leave
+    without the others. A stop by a signal, a failed write or a LAMMPS error end it with a
+    status, not an exception."""
     me = lmp.extract_setting("world_rank")
     ranks = lmp.extract_setting("world_size")
-    report = finalize_mpi and os.environ.get(STATUS_ENV) == "1"
     if report:
         _mark(
             RANK_MARKER,
             {"rank": me, "pid": os.getpid(), "host": socket.gethostname(), "start": _start_time()},
         )
     stop.attach(lmp, at_once=ranks == 1)
-    if resume:
-        assert state is not None
-        setup_text = (out / outputs.RESUME_INPUT).read_text()
+    if state is not None:
         done, wall_before = state["step"], state["wall_time_s"]
         lmp.command(f"log ${{out}}/{outputs.LOG} append")
     else:
-        setup_text = (out / outputs.INPUT).read_text()
         done, wall_before = 0, 0.0
         lmp.command(f"log ${{out}}/{outputs.LOG}")
-    setup_text = split_run(setup_text)
     n_steps, dt = job["n_steps"], job["dt"]
     status, natoms, aborting = "ok", 0, False
     restarts = _Restarts(out, me, state)
@@ -446,10 +480,10 @@ def _execute(
                 "LAMMPS did not load pair style sph/adami from "
                 f"{_env.PLUGIN_DIR}: {_env.PLUGIN_ADVICE}"
             )
-        if resume:
-            assert state is not None
-            head, rest = split_restart(setup_text)
-            lmp.commands_string(head)  # the restart file reads: only now cut the outputs
+        if state is not None:
+            # the restart file reads: only now cut the outputs back to its step, before
+            # resume.lmp opens them
+            lmp.command("read_restart ${restart}")
             failure = None
             if me == 0:
                 try:
@@ -458,9 +492,9 @@ def _execute(
                     failure = err
             if agree_to_stop(lmp, me, failure is not None):
                 raise failure or LammpsRunError("rank 0 could not cut the outputs back")
-            lmp.commands_string(rest)
+            lmp.file(str(out / outputs.RESUME_INPUT))
         else:
-            lmp.commands_string(setup_text)
+            lmp.file(str(out / outputs.INPUT))
         natoms = int(lmp.get_natoms())
         if natoms != job["n_particles"]["total"]:
             raise LammpsRunError(
@@ -507,45 +541,29 @@ def _execute(
             stopping = agree_to_stop(lmp, me, stop.signum is not None or write_failure is not None)
         if stopping and status == "ok":
             status = _stopped(lmp, restarts, done, n_steps, last_restart, write_failure, wall())
-    except SetupError:
-        lmp.close()
-        raise
-    except (DamagedOutputError, OutputWriteError):  # the outputs could not be cut back
-        _close(lmp, finalize_mpi)
+    except (SetupError, DamagedOutputError, OutputWriteError):
         raise
     except Exception as err:  # LAMMPS errors arrive as plain exceptions
         done = int(lmp.extract_global("ntimestep"))
         status = f"LAMMPS error at step {done}: {str(err).strip().strip(chr(39))}"
         if _WRITE_ERROR.search(str(err)):
             status += f"; {restarts.resume_hint()}"
-        # an error on some ranks only (LAMMPS's MPIAbortException): the others wait in a
-        # collective call that this rank will not make, so the job must end
         aborting = type(err).__name__ == "MPIAbortException" and ranks > 1
     finally:
         bar.close()
-    loop_seconds = wall()
-    try:
-        summary = _summarize(
-            out,
-            job,
-            lmp,
-            status,
-            done,
-            natoms,
-            loop_seconds,
-            restarts.point() if status != "ok" else None,
-            state.get("fallback") if state else None,
-        )
-        if report and (me == 0 or aborting):  # an aborting rank's error is the news
-            _mark(STATUS_MARKER, {"status": summary["status"]})
-    finally:
-        if aborting:
-            # mpirun sees this rank leave without MPI_Finalize and ends the others
-            sys.stdout.flush()
-            sys.stderr.flush()
-            os._exit(1)
-        _close(lmp, finalize_mpi)
-    return summary
+    record = outputs.RunRecord(
+        status=status,
+        n_steps=done,
+        n_atoms=natoms,
+        wall_time_s=wall(),
+        n_ranks=ranks,
+        rank=me,
+        lammps_version=str(lmp.version()),
+        lammps_wheel=None if job.get("kokkos") else _env.lammps_wheel_version(),
+        resume_from=restarts.point() if status != "ok" else None,
+        resume_fallback=state.get("fallback") if state else None,
+    )
+    return record, aborting
 
 
 def _stopped(
@@ -573,13 +591,6 @@ def _stopped(
     return f"interrupted at step {done} of {n_steps}{note}; {restarts.resume_hint()}"
 
 
-def _close(lmp, finalize_mpi: bool) -> None:
-    if finalize_mpi:
-        lmp.finalize()
-    else:
-        lmp.close()
-
-
 def _mark(marker: str, data: dict) -> None:
     """A marked line on stdout for the runner (mpirun passes the ranks' stdout to it)."""
     print(marker + json.dumps(data), flush=True)
@@ -592,73 +603,6 @@ def _start_time() -> int | None:
         return int(Path("/proc/self/stat").read_text().rsplit(")", 1)[1].split()[19])
     except (OSError, IndexError, ValueError):
         return None
-
-
-def _summarize(
-    out: Path,
-    job: outputs.Job,
-    lmp,
-    status: str,
-    done: int,
-    natoms: int,
-    loop_seconds: float,
-    resume_from: dict | None = None,
-    fallback: str | None = None,
-) -> outputs.Summary:
-    """summary.json (written by rank 0), after the CSV files (rawfiles.convert).
-
-    A CSV that cannot be made (its raw file cut short, a full disk) is left as it was and
-    named in the status, which is then no longer "ok"; so is a summary.json that cannot be
-    written (the summary is still returned)."""
-    dt = job["dt"]
-    summary = cast(
-        outputs.Summary,
-        {
-            "scene": job["scene"],
-            "status": status,
-            "n_particles": job["n_particles"],
-            "n_steps": done,
-            "n_steps_planned": job["n_steps"],
-            "dt": dt,
-            "end_time": done * dt,
-            "output_interval": job["output_interval"],
-            "wall_time_s": loop_seconds,
-            "atom_steps_per_s": natoms * done / loop_seconds if loop_seconds > 0 else 0.0,
-            "n_ranks": lmp.extract_setting("world_size"),
-            "lammps_version": str(lmp.version()),
-            "lammps_wheel": None if job.get("kokkos") else _env.lammps_wheel_version(),
-            **{
-                k: v
-                for k, v in job.items()
-                if k not in ("scene", "n_particles", "n_steps", "dt", "output_interval")
-            },
-        },
-    )
-    if resume_from is not None:
-        summary["resume_from"] = resume_from
-    if fallback is not None:
-        summary["resume_fallback"] = fallback
-    if lmp.extract_setting("world_rank") != 0:
-        return summary
-    n_outputs, problems = rawfiles.convert(out, job)
-    if n_outputs is not None:
-        summary["n_outputs"] = n_outputs
-    if problems:
-        text = "; ".join(f"{', '.join(names)} {why}" for why, names in problems.items())
-        summary["status"] = (
-            f"{status}; {text}" if status != "ok" else f"the run completed, but {text}"
-        )
-    try:
-        outputs.write_json(out / outputs.SUMMARY, summary)
-    except OutputWriteError as err:
-        text = f"{outputs.SUMMARY} cannot be written: {getattr(err, 'reason', err)}"
-        summary["status"] = (
-            f"{summary['status']}; {text}"
-            if summary["status"] != "ok"
-            else f"the run completed, but {text}"
-        )
-        summary["summary_written"] = False
-    return summary
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -41,6 +41,7 @@ import os
 import re
 import struct
 from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
 from collections.abc import Callable, Iterator, Mapping
 from typing import IO, Any, TextIO, TypedDict, cast
@@ -394,7 +395,7 @@ class Job(JobDescription, total=False):
 
 
 class Summary(Job, total=False):
-    """summary.json: the job and what the run did (written by the driver at its end)."""
+    """summary.json: the job and what the run did (rawfiles.finish, after the run)."""
 
     status: str  #: "ok", or why the run stopped
     n_steps_planned: int
@@ -408,6 +409,23 @@ class Summary(Job, total=False):
     resume_from: dict[str, Any]
     resume_fallback: str
     summary_written: bool
+
+
+@dataclass(frozen=True)
+class RunRecord:
+    """What one run of LAMMPS did, as the driver saw it on one rank: with the job, what
+    summary.json is made of (rawfiles.finish)."""
+
+    status: str  #: "ok", or why the run stopped
+    n_steps: int  #: the steps done (the step LAMMPS stopped at)
+    n_atoms: int  #: the particles LAMMPS created (0 when it failed before)
+    wall_time_s: float  #: the run's wall time, its earlier parts' included when resumed
+    n_ranks: int
+    rank: int  #: this rank
+    lammps_version: str
+    lammps_wheel: str | None  #: the PyPI wheel's version (None: a KOKKOS build)
+    resume_from: dict[str, Any] | None = None  #: the restart point to resume from (not "ok")
+    resume_fallback: str | None = None  #: why the newest restart file was not used
 
 
 class _ProgressRequired(TypedDict):

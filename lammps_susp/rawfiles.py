@@ -11,6 +11,7 @@ from __future__ import annotations
 import csv
 import os
 from pathlib import Path
+from typing import cast
 
 import numpy as np
 
@@ -65,7 +66,11 @@ class _CheckedLines:
 
 
 def read_chunk_file(path: Path) -> list[tuple[int, list[list[float]]]]:
-    """Blocks of a ``fix ave/chunk`` file: (timestep, rows of [chunk, coord, count, values...])."""
+    """Blocks of a ``fix ave/chunk`` file: (timestep, rows of [chunk, coord, count, values...]).
+
+    Read here rather than by ``lammps.formats.AvgChunkFile``, which takes the three header
+    lines at the top only: a resumed run appends them again, and a file cut short or damaged
+    is to be named with its line."""
     blocks: list[tuple[int, list[list[float]]]] = []
     rows: list[list[float]] = []
     remaining = 0
@@ -287,6 +292,70 @@ def convert(out: Path, job: outputs.Job) -> tuple[int | None, dict[str, list[str
             lambda: write_bodies_csv(raw_bodies, out / outputs.BODIES, dt, orientations),
         )
     return n_outputs, problems
+
+
+def summary_of(job: outputs.Job, run: outputs.RunRecord) -> outputs.Summary:
+    """summary.json's content of a run: the job with what the run did (nothing written)."""
+    dt = job["dt"]
+    wall = run.wall_time_s
+    summary = cast(
+        outputs.Summary,
+        {
+            "scene": job["scene"],
+            "status": run.status,
+            "n_particles": job["n_particles"],
+            "n_steps": run.n_steps,
+            "n_steps_planned": job["n_steps"],
+            "dt": dt,
+            "end_time": run.n_steps * dt,
+            "output_interval": job["output_interval"],
+            "wall_time_s": wall,
+            "atom_steps_per_s": run.n_atoms * run.n_steps / wall if wall > 0 else 0.0,
+            "n_ranks": run.n_ranks,
+            "lammps_version": run.lammps_version,
+            "lammps_wheel": run.lammps_wheel,
+            **{
+                k: v
+                for k, v in job.items()
+                if k not in ("scene", "n_particles", "n_steps", "dt", "output_interval")
+            },
+        },
+    )
+    if run.resume_from is not None:
+        summary["resume_from"] = run.resume_from
+    if run.resume_fallback is not None:
+        summary["resume_fallback"] = run.resume_fallback
+    return summary
+
+
+def finish(out: Path, job: outputs.Job, run: outputs.RunRecord) -> outputs.Summary:
+    """After a run (its LAMMPS closed, so its files complete): the CSV files from its raw
+    files (convert), then summary.json; called once, on rank 0.
+
+    A CSV that cannot be made (its raw file cut short, a full disk) is left as it was and
+    named in the status, which is then no longer "ok"; so is a summary.json that cannot be
+    written (the summary is still returned, with summary_written false)."""
+    summary = summary_of(job, run)
+    status = run.status
+    n_outputs, problems = convert(out, job)
+    if n_outputs is not None:
+        summary["n_outputs"] = n_outputs
+    if problems:
+        text = "; ".join(f"{', '.join(names)} {why}" for why, names in problems.items())
+        summary["status"] = (
+            f"{status}; {text}" if status != "ok" else f"the run completed, but {text}"
+        )
+    try:
+        outputs.write_json(out / outputs.SUMMARY, summary)
+    except OutputWriteError as err:
+        text = f"{outputs.SUMMARY} cannot be written: {getattr(err, 'reason', err)}"
+        summary["status"] = (
+            f"{summary['status']}; {text}"
+            if summary["status"] != "ok"
+            else f"the run completed, but {text}"
+        )
+        summary["summary_written"] = False
+    return summary
 
 
 # ---------------------------------------------------------------------------- cutting back

@@ -321,15 +321,14 @@ def lammps_reads_restart(path: Path, natoms: int | None = None, threads: int = 1
     args = ["-nocite", "-screen", "none", "-log", "none", "-var", "restart", str(path)]
     if threads > 1:
         args += ["-sf", "omp", "-pk", "omp", "1"]
-    lmp = lammps(cmdargs=args)
-    try:
-        lmp.command("read_restart ${restart}")
-        found = int(lmp.get_natoms())
-    except Exception as err:  # LAMMPS's errors are plain exceptions
-        text = str(err).strip().removeprefix("ERROR: ")
-        return f"cannot be read by LAMMPS: {text.splitlines()[0] if text else type(err).__name__}"
-    finally:
-        lmp.close()
+    with lammps(cmdargs=args) as lmp:
+        try:
+            lmp.command("read_restart ${restart}")
+            found = int(lmp.get_natoms())
+        except Exception as err:  # LAMMPS's errors are plain exceptions
+            text = str(err).strip().removeprefix("ERROR: ")
+            first = text.splitlines()[0] if text else type(err).__name__
+            return f"cannot be read by LAMMPS: {first}"
     if natoms is not None and found != natoms:
         return f"holds {found} particles, the run has {natoms}"
     return None

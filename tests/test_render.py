@@ -77,7 +77,7 @@ def test_input_without_run_section():
     assert (
         full.startswith(head)
         and "\nrun " not in head
-        and full.rstrip().endswith(f"run             {plan.numerics.n_steps}")
+        and full.rstrip().endswith(f'if              "${{driver}} == no" then "run {plan.numerics.n_steps}"')
     )
 
 

@@ -12,7 +12,7 @@ import pandas as pd
 import pytest
 
 from helpers import cli_command, modified, run_cli
-from lammps_susp import OutputExistsError, SceneError, _env, outputs, run, scene_from_dict
+from lammps_susp import OutputExistsError, SceneError, _env, outputs, rawfiles, run, scene_from_dict
 from lammps_susp.monitors import monitors
 from lammps_susp.plan import prepare
 from lammps_susp.render import render_input
@@ -175,3 +175,13 @@ def test_ctrl_c_saves_the_state_and_resume_finishes_the_run(tmp_path):
     profile = pd.read_csv(out / "profile.csv")
     assert not profile.duplicated(["time", "z"]).any()
     assert np.allclose(np.unique(profile.time), np.arange(61) * 0.01, atol=1e-9)
+    # LAMMPS repeats fix ave/chunk's header where a resumed run appends, which
+    # lammps.formats.AvgChunkFile does not read (a bare ValueError): why rawfiles reads it
+    raw = out / outputs.PROFILE_RAW
+    assert raw.read_text().count("# Chunk-averaged data for fix") == 2
+    assert len(rawfiles.read_chunk_file(raw)) == 61
+    _env.prepare()
+    from lammps.formats import AvgChunkFile
+
+    with pytest.raises(ValueError):
+        AvgChunkFile(str(raw))

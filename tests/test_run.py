@@ -153,7 +153,7 @@ def test_cli_render_prints_the_input():
     proc = run_cli("render")
     assert proc.returncode == 0
     assert "pair_style      sph/adami" in proc.stdout and proc.stdout.rstrip().endswith(
-        "run             700"
+        'if              "${driver} == no" then "run 700"'
     )
 
 
