@@ -5,6 +5,8 @@ Same formulas as the C++ pair style (custom_src/pair_sph_adami.cpp); the tests c
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -52,3 +54,24 @@ def lattice_laplacian_factor(spacing: float, support: float) -> float:
     f = dw(r[away], support) / r[away]
     n0 = lattice_number_density(spacing, support)
     return float(-(offsets[away, 2] ** 2 * f).sum() / n0)
+
+
+def central_lattice_moments(
+    spacing: float, support: float, weight: Callable[[np.ndarray], np.ndarray] | None = None
+) -> tuple[float, float]:
+    """What the central viscous form (``viscous central``: 5 (e_ij . v_ij) e_ij in place of
+    the Morris term's v_ij) gives on the full sc lattice over the continuum's operator
+    mu (lap v + 2 grad div v), for a shear along the lattice axes (v_x(z)) and for a
+    longitudinal gradient (v_x(x)): ``5 S_xz`` and ``5 S_xx / 3`` with
+    ``S_ab = -(1/n0) sum_j w(q_j) a_j^2 b_j^2 / r_j^2 dW/dr / r_j``. Both are 1 where the
+    lattice's fourth moments are isotropic (S_xx = 3 S_xz), as in the continuum; 0.929 and
+    1.044 for R = 3.4 dx. ``weight``: a radial factor w(q), q = r/R, on every pair (1)."""
+    offsets = lattice_offsets(spacing, support)
+    r = np.linalg.norm(offsets, axis=1)
+    away = r > 0.0
+    x, z, r = offsets[away, 0], offsets[away, 2], r[away]
+    f = -dw(r, support) / r / r**2
+    if weight is not None:
+        f = f * weight(r / support)
+    n0 = lattice_number_density(spacing, support)
+    return float(5.0 * (f * x**2 * z**2).sum() / n0), float(5.0 / 3.0 * (f * x**4).sum() / n0)

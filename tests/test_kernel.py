@@ -5,6 +5,7 @@ import pytest
 
 from lammps_susp.kernel import (
     SUPPORT_FACTOR,
+    central_lattice_moments,
     dw,
     lattice_laplacian_factor,
     lattice_number_density,
@@ -70,3 +71,34 @@ def test_lattice_laplacian_factor_is_the_morris_operator_on_a_quadratic_field():
     assert lattice_laplacian_factor(dx, support) == pytest.approx(0.99791, abs=1e-5)
     factors = [lattice_laplacian_factor(dx, f * dx) for f in (3.0, 3.4, 4.0, 6.0)]
     assert all(abs(1 - f2) < abs(1 - f1) for f1, f2 in zip(factors, factors[1:]))
+
+
+def test_central_lattice_moments_are_the_central_operator_on_quadratic_fields():
+    """The central form 5 (1/n_i^2 + 1/n_j^2) mu (e_ij . (v_i - v_j)) e_ij dW/dr / r summed
+    over the full lattice (mass rho0/n0) for v = z^2/2 e_x (a shear along the lattice axes)
+    and v = x^2/2 e_x (a longitudinal gradient), over the continuum's mu (lap v + 2 grad div
+    v) = mu e_x and 3 mu e_x: the two factors. The Morris term's factor is the mean of the
+    two over all directions, (2 shear + 3 longitudinal)/5; both tend to 1 as the support
+    covers more sites, and at 3.4 dx the shear is 7 % weak, the longitudinal 4 % strong."""
+    dx = 1.0e-3
+    support = SUPPORT_FACTOR * dx
+    d = lattice_offsets(dx, support)
+    r = np.linalg.norm(d, axis=1)
+    away = r > 0
+    x, r = d[away], r[away]
+    n0 = lattice_number_density(dx, support)
+    factors = []
+    for v_j in (0.5 * x[:, 2] ** 2, 0.5 * x[:, 0] ** 2):  # the x component; v_i = 0
+        e_dv = x[:, 0] * (0.0 - v_j) / r**2  # (e . dv) |r| / |r|^2 with e = x / |r|
+        ax = n0 * np.sum(5.0 * 2.0 / n0**2 * e_dv * x[:, 0] * dw(r, support) / r)
+        factors.append(ax)
+    shear, longitudinal = central_lattice_moments(dx, support)
+    assert factors[0] == pytest.approx(shear, rel=1e-12)
+    assert factors[1] / 3.0 == pytest.approx(longitudinal, rel=1e-12)
+    assert (2 * shear + 3 * longitudinal) / 5 == pytest.approx(
+        lattice_laplacian_factor(dx, support), rel=1e-12
+    )
+    assert shear < 0.94 and longitudinal > 1.04
+    wide = [central_lattice_moments(dx, f * dx) for f in (3.4, 4.0, 6.0, 8.0)]
+    assert all(abs(1 - b[0]) < abs(1 - a[0]) for a, b in zip(wide, wide[1:]))
+    assert abs(1 - wide[-1][0]) < 2e-3 and abs(1 - wide[-1][1]) < 1e-3
