@@ -11,6 +11,7 @@ imported on first use.
 """
 
 from importlib import import_module
+from typing import Any
 
 from . import _env
 from .errors import LammpsRunError, OutputExistsError, SceneError, SetupError, SuspError
@@ -33,7 +34,7 @@ _LAZY = {
 __all__ = ["SceneError", "OutputExistsError", "LammpsRunError", "SetupError", "SuspError", *_LAZY]
 
 
-def __getattr__(name):
+def __getattr__(name: str) -> Any:
     if name in _LAZY:
         module, attr = _LAZY[name]
         mod = import_module(f".{module}", __name__)

@@ -11,7 +11,10 @@ import argparse
 import logging
 import os
 import sys
+from collections.abc import Callable
+from contextlib import AbstractContextManager
 from pathlib import Path
+from typing import NoReturn, TypeVar
 
 from .errors import (
     LammpsRunError,
@@ -76,7 +79,7 @@ EPILOG = {
 
 
 class _Parser(argparse.ArgumentParser):
-    def error(self, message):  # one line, exit status 2
+    def error(self, message: str) -> NoReturn:  # one line, exit status 2
         print(f"{self.prog}: error: {message} (see {self.prog} --help)", file=sys.stderr)
         raise SystemExit(2)
 
@@ -100,7 +103,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
-    def command(name: str, summary: str, description: str | None = None):
+    def command(name: str, summary: str, description: str | None = None) -> _Parser:
         return sub.add_parser(
             name,
             help=summary,
@@ -376,11 +379,16 @@ def _positive_float(text: str) -> float:
     return value
 
 
-def _number_list(convert, kind: str, valid_kind: str, valid):
+_T = TypeVar("_T")
+
+
+def _number_list(
+    convert: Callable[[str], _T], kind: str, valid_kind: str, valid: Callable[[_T], bool]
+) -> Callable[[str], list[_T]]:
     """An argparse type: comma-separated values of ``convert`` (``kind``), each ``valid``
     (``valid_kind``)."""
 
-    def parse(text: str) -> list:
+    def parse(text: str) -> list[_T]:
         try:
             values = [convert(x) for x in text.split(",") if x.strip()]
         except ValueError:
@@ -413,7 +421,7 @@ def default_output(name: str) -> Path:
     raise OutputExistsError(f"no free output folder {base}/{name}-NNN: pass -o")
 
 
-def _limits(args):
+def _limits(args: argparse.Namespace) -> AbstractContextManager[None]:
     """The context of a command: with --ignore-limits, the size guard gives way."""
     from contextlib import nullcontext
 
@@ -422,12 +430,12 @@ def _limits(args):
     return limits.ignored() if getattr(args, "ignore_limits", False) else nullcontext()
 
 
-def _cmd_check(args) -> int:
+def _cmd_check(args: argparse.Namespace) -> int:
     with _limits(args):
         return _check(args)
 
 
-def _check(args) -> int:
+def _check(args: argparse.Namespace) -> int:
     import json
 
     from .check import assess
@@ -447,12 +455,12 @@ def _check(args) -> int:
     return 2 if report.refusals else 0
 
 
-def _cmd_run(args) -> int:
+def _cmd_run(args: argparse.Namespace) -> int:
     with _limits(args):
         return _run(args)
 
 
-def _run(args) -> int:
+def _run(args: argparse.Namespace) -> int:
     from .check import assess, require_stable
     from .plan import prepare
     from .quoting import output_folder_value
@@ -516,7 +524,7 @@ def _run(args) -> int:
     return 0
 
 
-def _cmd_render(args) -> int:
+def _cmd_render(args: argparse.Namespace) -> int:
     from .plan import prepare
     from .render import render_input
 
@@ -524,7 +532,7 @@ def _cmd_render(args) -> int:
     return 0
 
 
-def _cmd_analyze(args) -> int:
+def _cmd_analyze(args: argparse.Namespace) -> int:
 
     from . import analysis, figures, outputs
 
@@ -560,7 +568,7 @@ def _cmd_analyze(args) -> int:
     return 0
 
 
-def _cmd_study(args) -> int:
+def _cmd_study(args: argparse.Namespace) -> int:
     from .scene import load_scene
     from .study import format_result, study
 
@@ -583,7 +591,7 @@ def _cmd_study(args) -> int:
     return 0
 
 
-def _cmd_plot(args) -> int:
+def _cmd_plot(args: argparse.Namespace) -> int:
     from . import outputs
     from .figures import parse_times, plot_all
 
@@ -605,7 +613,7 @@ def _cmd_plot(args) -> int:
     return 0
 
 
-def _cmd_report(args) -> int:
+def _cmd_report(args: argparse.Namespace) -> int:
     from . import outputs
     from .report import build_report
 
@@ -624,7 +632,7 @@ def _cmd_report(args) -> int:
     return 0
 
 
-def _cmd_build_lammps(args) -> int:
+def _cmd_build_lammps(args: argparse.Namespace) -> int:
     import time
 
     from .lammps_build import build
@@ -656,14 +664,14 @@ def _cmd_build_lammps(args) -> int:
     return 0
 
 
-def _cmd_schema(_args) -> int:
+def _cmd_schema(_args: argparse.Namespace) -> int:
     from .scene_schema import json_schema_text
 
     sys.stdout.write(json_schema_text())
     return 0
 
 
-def _cmd_info(_args) -> int:
+def _cmd_info(_args: argparse.Namespace) -> int:
     from . import __version__, _env
 
     _env.prepare()

@@ -120,7 +120,7 @@ def _scan(path: Path) -> list[FrameInfo]:
     return frames
 
 
-def _header(path: Path, data, start: int, end: int) -> FrameInfo:
+def _header(path: Path, data: mmap.mmap, start: int, end: int) -> FrameInfo:
     head = bytes(data[start : min(end, start + 4096)]).split(b"\n", 9)
     try:
         step = int(head[1])

@@ -27,7 +27,7 @@ written in each of the asked formats (png, pdf, svg):
 from __future__ import annotations
 
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from typing import TYPE_CHECKING, Any
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -41,13 +41,19 @@ from .orientation import rotation_matrix
 
 if TYPE_CHECKING:
     import pandas as pd
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+    from numpy.typing import ArrayLike, DTypeLike
+    from tqdm import tqdm
+
+    from .dump import FrameInfo
 
 #: grid points per lattice spacing of the interpolated fields
 FIELD_POINTS_PER_SPACING = 2
 QUANTITIES = ("speed", "vx")
 
 
-def _bar(total: int, desc: str, progress: bool):
+def _bar(total: int, desc: str, progress: bool) -> tqdm:
     from tqdm import tqdm
 
     return tqdm(
@@ -132,7 +138,7 @@ def plot_jeffery(out: str | Path, body: int = 1, formats: Sequence[str] = ("png"
     out = Path(out)
     _, _, gamma, r_e, _, t, phi = analysis.orbit(out, body)
 
-    def save(draw, xlabel: str, ylabel: str, name: str) -> list[Path]:
+    def save(draw: Callable[[Axes], None], xlabel: str, ylabel: str, name: str) -> list[Path]:
         with style.applied():
             fig, ax = style.figure()
             draw(ax)
@@ -141,7 +147,7 @@ def plot_jeffery(out: str | Path, body: int = 1, formats: Sequence[str] = ("png"
             ax.legend()
             return style.save(fig, out, f"{name}_body{body}", formats)
 
-    def angle(ax):
+    def angle(ax: Axes) -> None:
         ax.plot(t, phi, "o-", ms=2.5, lw=0.8, label="simulation")
         # Jeffery's solution through the simulated start angle
         t_fine = np.linspace(0.0, t.max(), 400)
@@ -150,7 +156,7 @@ def plot_jeffery(out: str | Path, body: int = 1, formats: Sequence[str] = ("png"
         exact += phi[0] - theory.jeffery_angle(np.array([shift]), r_e, gamma)[0]
         ax.plot(t_fine, exact, "k--", label=f"Jeffery, $r_e$ = {r_e:.3g}")
 
-    def rate(ax):
+    def rate(ax: Axes) -> None:
         ax.plot(np.mod(phi, np.pi), analysis.rotation_rate(t, phi), "o", ms=2.5, label="simulation")
         grid = np.linspace(0.0, np.pi, 200)
         ax.plot(grid, theory.jeffery_rate(grid, r_e, gamma), "k-", label="Jeffery, eq. 27")
@@ -291,7 +297,7 @@ def _plane_axes(plane: str) -> tuple[int, int, int]:
     return {"xz": (0, 2, 1), "xy": (0, 1, 2)}[plane]
 
 
-def _images(s: dict, plane: str):
+def _images(s: dict, plane: str) -> Iterator[np.ndarray]:
     """Periodic image shifts (3-vectors) that can bring a body onto the plane's window."""
     lx = s["box"][0][1] - s["box"][0][0]
     ly = s["box"][1][1] - s["box"][1][0]
@@ -463,7 +469,7 @@ def slice_field(
     sections, inside = sections_and_mask(s, states, plane, offset, grid, frame)
     mask = np.isnan(vel).any(axis=1).reshape(aa.shape)
 
-    def grid_of(values):
+    def grid_of(values: np.ndarray) -> np.ma.MaskedArray:
         return np.ma.masked_array(np.nan_to_num(values.reshape(aa.shape)), mask=mask)
 
     return Field(
@@ -482,13 +488,13 @@ def slice_field(
     )
 
 
-def _colour_limits(quantity: str, values) -> tuple[float, float]:
+def _colour_limits(quantity: str, values: np.ma.MaskedArray) -> tuple[float, float]:
     top = float(np.ma.max(np.ma.abs(values))) if np.ma.count(values) else 0.0
     top = top if top > 0.0 else 1.0
     return (0.0, top) if quantity == "speed" else (-top, top)
 
 
-def _field_figure(s: dict, f: Field):
+def _field_figure(s: dict, f: Field) -> tuple[Figure, Axes]:
     lo_a, hi_a, lo_b, hi_b = f.extent
     ratio = (hi_b - lo_b) / (hi_a - lo_a)
     width = style.COLUMN_WIDTH if ratio >= 0.45 else style.PAGE_WIDTH
@@ -633,7 +639,7 @@ def parse_times(text: str | None) -> str | list[float] | None:
     return values
 
 
-def _frames(out: Path):
+def _frames(out: Path) -> tuple[dict, Dump, np.ndarray, pd.DataFrame | None]:
     """(summary, dump, frame times, bodies.csv or None)."""
     s = analysis.summary(out)
     dump = Dump(out / outputs.DUMP)
@@ -750,13 +756,13 @@ def write_movie(
 # ---------------------------------------------------------------------------- VTK
 
 
-def _vtk_frame(task) -> str:
+def _vtk_frame(task: tuple[tuple[str, list[FrameInfo]], int, str]) -> str:
     from pyevtk.hl import pointsToVTK
 
     index, k, folder = task
     frame = Dump.from_index(index).frame(k)
 
-    def c(values, dtype=np.float64):
+    def c(values: ArrayLike, dtype: DTypeLike = np.float64) -> np.ndarray:
         return np.ascontiguousarray(values, dtype=dtype)
 
     data = {

@@ -10,6 +10,7 @@ whole number of lattice spacings.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -187,7 +188,9 @@ def random_quaternion(rng: np.random.Generator) -> tuple[float, float, float, fl
     )
 
 
-def _place_populations(scene: Scene, geo: Geometry, placed: tuple) -> tuple:
+def _place_populations(
+    scene: Scene, geo: Geometry, placed: tuple[BodyGeometry, ...]
+) -> tuple[BodyGeometry, ...]:
     """Add the [[random_bodies]]: sizes, orientations and centres drawn from one seeded
     generator, each centre tried until the body keeps MIN_GAP from the walls and all bodies
     placed before it (the same clearance as for listed bodies)."""
@@ -254,7 +257,7 @@ def _place_populations(scene: Scene, geo: Geometry, placed: tuple) -> tuple:
     return tuple(bodies)
 
 
-def _clear(candidate, bodies, geo: Geometry) -> bool:
+def _clear(candidate: BodyGeometry, bodies: Sequence[BodyGeometry], geo: Geometry) -> bool:
     """Whether a body keeps MIN_GAP from the walls and from every body in ``bodies``."""
     dx = geo.spacing
     need = MIN_GAP * dx * (1 - 1e-9)
@@ -317,12 +320,12 @@ def _lattice_sites_inside(body: Body, rot: np.ndarray, center: np.ndarray, dx: f
     return np.concatenate(parts)
 
 
-def _check_clearances(bodies, geo: Geometry, source: str) -> None:
+def _check_clearances(bodies: Sequence[BodyGeometry], geo: Geometry, source: str) -> None:
     """Refuse bodies that overlap or come closer than MIN_GAP lattice spacings."""
     dx = geo.spacing
     need = MIN_GAP * dx
 
-    def refuse_if_close(b, other: str, gap: float) -> None:
+    def refuse_if_close(b: BodyGeometry, other: str, gap: float) -> None:
         if gap >= need * (1 - 1e-9):
             return
         what = "overlaps" if gap < -1e-9 * dx else "is too close to"
@@ -370,7 +373,7 @@ def min_distance(p: np.ndarray, q: np.ndarray, lengths: np.ndarray) -> float:
     return float(np.min(distances))
 
 
-def _removed_fluid_sites(bodies, geo: Geometry) -> int:
+def _removed_fluid_sites(bodies: Sequence[BodyGeometry], geo: Geometry) -> int:
     """Number of fluid lattice sites within a body's overlap cutoff of one of its particles
     (each site counted once), a chunk of particles at a time."""
     dx = geo.spacing

@@ -586,7 +586,12 @@ def _lammps_version(source: Path) -> str:
 
 
 def _resolve(
-    backend: str, arch: str | None, lammps_source, kokkos_source, jobs: int | None, prune: bool
+    backend: str,
+    arch: str | None,
+    lammps_source: str | Path | None,
+    kokkos_source: str | Path | None,
+    jobs: int | None,
+    prune: bool,
 ) -> tuple[Request, dict, str, Path]:
     """The request with its defaults, the tools, the inputs' digest and the build's folder."""
     if backend not in BACKENDS:
@@ -881,7 +886,7 @@ def _ensure_plugin(b: Build, tools: dict, progress: bool, force: bool = False) -
 
 def _run_parallel(
     jobs: list[list[str]], log_path: Path, n: int, progress: bool, env: dict, cwd: Path
-):
+) -> None:
     """Run compiler commands n at a time; SetupError at the first failure."""
     running: list[tuple[subprocess.Popen, list[str], Any]] = []
     done = 0

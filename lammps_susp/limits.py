@@ -29,7 +29,7 @@ from contextlib import contextmanager
 from contextvars import ContextVar
 from dataclasses import dataclass
 from pathlib import Path
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
@@ -83,7 +83,7 @@ class Estimate:
         )
 
 
-def _ellipsoid_particles(half_axes, dx: float) -> float:
+def _ellipsoid_particles(half_axes: Sequence[float], dx: float) -> float:
     a, b, c = half_axes
     return 4.0 / 3.0 * math.pi * (a / dx) * (b / dx) * (c / dx)
 

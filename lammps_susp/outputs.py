@@ -435,7 +435,7 @@ NUMBER, POSITIVE, COUNT, TEXT, VECTOR, LIST, OBJECT = (
 )
 
 
-def _is(value, kind: str) -> bool:
+def _is(value: Any, kind: str) -> bool:
     number = isinstance(value, (int, float)) and not isinstance(value, bool)
     if kind == NUMBER:
         return number and math.isfinite(value)
@@ -452,7 +452,7 @@ def _is(value, kind: str) -> bool:
     return isinstance(value, dict)
 
 
-class Record(dict):
+class Record(dict[str, Any]):
     """A JSON object read from a file: a missing key is a DamagedOutputError naming the file
     and the key, not a KeyError (nested objects alike)."""
 
@@ -460,7 +460,7 @@ class Record(dict):
         super().__init__({k: _record(v, path, f"{where}{k}") for k, v in data.items()})
         self.path, self.where = path, where
 
-    def __getitem__(self, key):
+    def __getitem__(self, key: str) -> Any:
         try:
             return dict.__getitem__(self, key)
         except KeyError:
@@ -469,7 +469,7 @@ class Record(dict):
             ) from None
 
 
-def _record(value, path: Path, label: str):
+def _record(value: Any, path: Path, label: str) -> Any:
     if isinstance(value, dict):
         return Record(value, path, f"{label}.")
     if isinstance(value, list):
@@ -501,7 +501,7 @@ def check_keys(path: Path, data: dict, spec: dict, where: str = "", required: bo
     return data
 
 
-def _short(value) -> str:
+def _short(value: object) -> str:
     text = json.dumps(value)
     return text if len(text) <= 40 else text[:30] + " ..."
 

@@ -10,7 +10,9 @@ from __future__ import annotations
 
 import csv
 import os
+from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
+from typing import IO
 
 import numpy as np
 
@@ -31,7 +33,7 @@ def _damaged(path: Path, number: int, what: str) -> DamagedOutputError:
     return DamagedOutputError(f"{shown(path)} is damaged at line {number}: {what}")
 
 
-def _lines(path: Path):
+def _lines(path: Path) -> Iterator[tuple[int, str]]:
     """(line number, line) of a text file; DamagedOutputError for bytes that are not text."""
     with open_readable(path) as handle:
         number = 0
@@ -134,8 +136,8 @@ def write_rheology_csv(
         if line.startswith("#") or not line.strip():
             continue
         try:
-            step, top, bottom = line.split()[:3]
-            rows.append((int(step), float(top), float(bottom)))
+            step_text, top_text, bottom_text = line.split()[:3]
+            rows.append((int(step_text), float(top_text), float(bottom_text)))
         except ValueError:
             raise _damaged(
                 raw, number, f"'{line.strip()[:40]}' is not a row of step and two forces"
@@ -250,7 +252,7 @@ def convert(out: Path, job: outputs.Job) -> tuple[int | None, dict[str, list[str
     problems: dict[str, list[str]] = {}  # why -> the files it kept from being written
     n_outputs = None
 
-    def derived(name: str, make) -> None:
+    def derived(name: str, make: Callable[[], object]) -> None:
         try:
             make()
         except OutputWriteError as err:
@@ -299,10 +301,15 @@ def convert(out: Path, job: outputs.Job) -> tuple[int | None, dict[str, list[str
 # the cut is refused, so that nothing complete is ever removed.
 
 
+#: what _dump_frames and _average_records give for each record of a file: (start offset,
+#: step (None when it cannot be read), complete, line number, at end)
+_FileRecord = tuple[int, "int | None", bool, int, bool]
+
+
 class _Lines:
     """Binary lines of a file with their byte offsets and numbers."""
 
-    def __init__(self, handle):
+    def __init__(self, handle: IO[bytes]) -> None:
         self.handle, self.offset, self.number, self.start = handle, 0, 0, 0
 
     def next(self) -> bytes | None:
@@ -328,7 +335,7 @@ def _whole_line_int(line: bytes | None) -> int | None:
         return None
 
 
-def _dump_frames(path: Path):
+def _dump_frames(path: Path) -> Iterator[_FileRecord]:
     """(start offset, step, complete, line number, at end) of each frame of a LAMMPS text
     dump (custom or local). A frame is complete when its header, its count and as many rows
     as it announces are there, each row a whole line; ``at end``: an incomplete frame that
@@ -340,7 +347,7 @@ def _dump_frames(path: Path):
         while line is not None:
             start, number = lines.start, lines.number
 
-            def broken(step=None):
+            def broken(step: int | None = None) -> _FileRecord:
                 return start, step, False, number, lines.at_end()
 
             if not line.startswith(b"ITEM: TIMESTEP"):
@@ -378,7 +385,7 @@ def _dump_frames(path: Path):
             line = lines.next()
 
 
-def _average_records(path: Path):
+def _average_records(path: Path) -> Iterator[_FileRecord]:
     """(start offset, step, complete, line number, at end) of each row of a fix ave/time
     file, or block (header and rows) of a fix ave/chunk file; comment lines are skipped.
     Stops after the first incomplete record."""
@@ -410,15 +417,15 @@ def _average_records(path: Path):
             line = lines.next()
 
 
-def _cut_offset(path: Path, records, keep) -> int | None:
+def _cut_offset(
+    path: Path, records: Iterable[_FileRecord], keep: Callable[[int], bool]
+) -> int | None:
     """Where to truncate ``path`` so that it keeps its leading complete records for which
     ``keep(step)`` holds; None when it keeps everything. A damaged record that would be
     kept, or steps that go backwards, are a DamagedOutputError (nothing is cut)."""
     previous = None
     for start, step, complete, number, at_end in records:
-        if complete and not keep(step):
-            return start
-        if not complete:
+        if not complete or step is None:  # incomplete (a complete record has its step)
             if at_end:  # the tail being written when the run stopped
                 return start
             raise _damaged(
@@ -428,6 +435,8 @@ def _cut_offset(path: Path, records, keep) -> int | None:
                 + " is incomplete or not what it should be, and more follows: "
                 "--resume cut nothing",
             )
+        if not keep(step):
+            return start
         if previous is not None and step < previous:
             raise _damaged(
                 path, number, f"step {step} follows step {previous}: --resume cut nothing"

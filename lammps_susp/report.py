@@ -30,6 +30,7 @@ from . import analysis, outputs
 from .errors import SuspError
 
 if TYPE_CHECKING:
+    import jinja2
     import pandas as pd
 
 REPORT = "report.html"
@@ -73,7 +74,7 @@ LINKED_FILES = [
 ]
 
 
-def _environment():
+def _environment() -> jinja2.Environment:
     import jinja2
 
     from .render import templates_dir
@@ -298,7 +299,7 @@ def _jeffery_rows(out: Path, s: dict) -> list[dict]:
         except SuspError:
             continue
 
-        def number(value, fmt="{:.4g}"):
+        def number(value: float | None, fmt: str = "{:.4g}") -> str:
             return "-" if value is None else fmt.format(value)
 
         fit = j["rate_fit"] or {}

@@ -16,7 +16,7 @@ import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, cast
+from typing import IO, TYPE_CHECKING, cast
 
 from . import _env, driver, outputs
 from .check import Report, assess, require_stable
@@ -36,6 +36,8 @@ from .render import render_input
 from .scene import Scene
 
 if TYPE_CHECKING:
+    from types import FrameType
+
     import pandas as pd
 
 
@@ -118,7 +120,7 @@ def _package_version() -> str:
     return __version__
 
 
-def _whole(value, what: str) -> int:
+def _whole(value: object, what: str) -> int:
     if not isinstance(value, int) or isinstance(value, bool) or value < 1:
         raise SceneError(f"number of {what} must be a whole number >= 1, got {value!r}")
     return value
@@ -229,7 +231,7 @@ def _launch(
     overwrite: bool,
     progress: bool,
     resume: bool,
-    warn,
+    warn: Callable[[str], None] | None,
 ) -> RunResult:
     """Write the run's folder (or check the one to resume) and run LAMMPS on it."""
     out = Path(out)
@@ -391,7 +393,7 @@ def _run_mpi(
             preexec_fn=_die_with_parent(),
         )
         forwarder.start(proc)
-        reader.start(proc.stdout)
+        reader.start(cast("IO[bytes]", proc.stdout))  # stdout=PIPE: never None
         try:
             returncode = _wait(proc, reader)
         finally:
@@ -476,7 +478,7 @@ class _Forwarder:
     to mpirun (a clean stop of every rank at the next output step), the second a SIGKILL.
     Installed in the main thread only, and not for an ignored signal."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         self.proc: subprocess.Popen | None = None
         self.signum: int | None = None
         self.killed = False
@@ -486,7 +488,7 @@ class _Forwarder:
         self._old = driver.catch_stop_signals(self._handler)
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, *exc: object) -> None:
         driver.restore_signals(self._old)
 
     def start(self, proc: subprocess.Popen) -> None:
@@ -495,7 +497,7 @@ class _Forwarder:
         if self.signum is not None:
             proc.send_signal(signal.SIGTERM)
 
-    def _handler(self, signum, frame) -> None:
+    def _handler(self, signum: int, frame: FrameType | None) -> None:
         first = self.signum is None
         self.signum = self.signum or signum
         if self.proc is None:
@@ -511,7 +513,7 @@ class _RankOutput:
     """Reads the ranks' stdout (through mpirun): their marked lines (driver.RANK_MARKER,
     STATUS_MARKER); mpirun's own report of a rank that died is kept as one line."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         self.ranks: list[dict] = []
         self.status: str | None = None
         self.error: str | None = None
@@ -520,7 +522,7 @@ class _RankOutput:
         self.status_at: float | None = None
         self._thread: threading.Thread | None = None
 
-    def start(self, stream) -> None:
+    def start(self, stream: IO[bytes]) -> None:
         self._thread = threading.Thread(target=self._read, args=(stream,), daemon=True)
         self._thread.start()
 
@@ -528,7 +530,7 @@ class _RankOutput:
         if self._thread is not None:
             self._thread.join(timeout=30)
 
-    def _read(self, stream) -> None:
+    def _read(self, stream: IO[bytes]) -> None:
         for raw in stream:
             line = raw.decode("utf-8", "replace").rstrip("\n")
             for marker, field in ((driver.RANK_MARKER, None), (driver.STATUS_MARKER, "s")):
@@ -580,7 +582,7 @@ def _same_process(pid: int, start: int | None) -> bool:
     return start is None or fields[19] == str(start)
 
 
-def _die_with_parent():
+def _die_with_parent() -> Callable[[], None] | None:
     """A preexec_fn that makes the child (mpirun) receive SIGKILL when this process dies,
     whatever the signal (Linux's PR_SET_PDEATHSIG); None where that does not exist."""
     if not sys.platform.startswith("linux"):

@@ -31,7 +31,7 @@ import math
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import TYPE_CHECKING, Any, NoReturn
 
 from . import scene_schema as schema
 from .errors import SceneError
@@ -54,6 +54,9 @@ if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover
     import tomli as tomllib
+
+if TYPE_CHECKING:
+    import numpy as np
 
 Vector = tuple[float, float, float]
 
@@ -148,7 +151,7 @@ class SizeSpec:
             self.kind
         ]
 
-    def sample(self, rng) -> float:
+    def sample(self, rng: np.random.Generator) -> float:
         if self.kind == "fixed":
             return self.p1
         if self.kind == "uniform":
@@ -545,7 +548,7 @@ def quaternion_from_angles(theta: float, phi: float) -> Quaternion:
     e_z towards e_x. The a-axis ends along (sin theta sin phi, cos theta, sin theta cos phi).
     """
 
-    def mul(p, q):
+    def mul(p: Quaternion, q: Quaternion) -> Quaternion:
         w1, x1, y1, z1 = p
         w2, x2, y2, z2 = q
         return (
@@ -560,4 +563,5 @@ def quaternion_from_angles(theta: float, phi: float) -> Quaternion:
     ry = (math.cos(phi / 2), 0.0, math.sin(phi / 2), 0.0)
     q = mul(ry, mul(rx, b0))
     norm = math.sqrt(sum(x * x for x in q))
-    return tuple(x / norm for x in q)
+    w, x, y, z = q
+    return (w / norm, x / norm, y / norm, z / norm)

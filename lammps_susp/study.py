@@ -212,7 +212,7 @@ def extrapolate_to_unbounded(
     s = np.array([p[0] for p in pairs], dtype=float)
     e = np.array([p[1] for p in pairs], dtype=float)
 
-    def fit(p: float):
+    def fit(p: float) -> tuple[np.ndarray, np.ndarray]:
         design = np.column_stack([np.ones_like(s), s**-p])
         coef, *_ = np.linalg.lstsq(design, e, rcond=None)
         return coef, design
