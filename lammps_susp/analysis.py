@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from pathlib import Path
 from collections.abc import Sequence
-from typing import Any, cast
+from typing import Any, TypedDict, cast
 
 import numpy as np
 import pandas as pd
@@ -287,6 +287,59 @@ def _shear(out: str | Path, s: dict) -> float:
     return gamma
 
 
+# ---------------------------------------------------------------------------- the results
+# What the analyses of a body return: jeffery's result is jeffery.json (lammps-susp analyze),
+# and study.py's rows take their errors from it and from sphere_rotation's.
+
+
+class RateFit(TypedDict):
+    """eq. 27's form fitted to dphi/dt (rate_fit); jeffery.json's ``rate_fit``."""
+
+    mean_rate_ratio: float  #: kappa: the mean rotation over gamma_dot/2 (Jeffery: 1)
+    strain_coefficient: float  #: lambda: the strain's share (Jeffery: (r_e^2 - 1)/(r_e^2 + 1))
+    rate_aspect_ratio: float | None  #: the r_e of the fitted lambda; None unless -1 < lambda < 1
+
+
+class JefferyResult(TypedDict):
+    """A spheroid's Jeffery orbit against eqs. 27-28 (jeffery): jeffery.json."""
+
+    body: int
+    aspect_ratio: float  #: r_e = a/b
+    shear_rate: float  #: the walls' gamma_dot, with its sign [1/s]
+    reynolds_particle: float  #: abs(gamma_dot) a^2 rho/mu, a the largest half-axis
+    period_analytic: float  #: eq. 28 [s]
+    n_half_periods: int  #: between the passages
+    passage_times: list[float]  #: the axis's passages through where it turns fastest [s]
+    period_measured: float | None  #: twice the mean half period [s]; None before two passages
+    period_rel_error: float | None  #: (measured - analytic)/analytic
+    #: the r_e whose eq. 28 period is the measured one (< 1 for an oblate spheroid); None
+    #: without a measured period or for one shorter than a sphere's (4 pi/gamma_dot)
+    equivalent_aspect_ratio: float | None
+    theta_mean: float  #: the axis's mean angle theta to the vorticity axis [rad]
+    rate_fit: RateFit | None  #: None with too little of the orbit to fit (rate_fit)
+
+
+class SphereRotation(TypedDict):
+    """A sphere's rotation in shear against gamma_dot/2 (sphere_rotation)."""
+
+    body: int
+    shear_rate: float  #: the walls' gamma_dot [1/s]
+    window: list[float]  #: [first, last] time of the average [s]
+    rate_ratio: float  #: mean omega_y over gamma_dot/2 (a torque-free sphere: 1)
+    rate_rel_error: float  #: rate_ratio - 1
+
+
+class SurfaceStandoff(TypedDict):
+    """How far the fluid stands off a spheroid's surface (surface_standoff), in lattice
+    spacings."""
+
+    axis: float | None  #: near the axis, averaged over the frames; None: no frame has fluid there
+    equator: float | None  #: near the equatorial plane, likewise
+    frames: int  #: particle frames used
+    cone_deg: float  #: half-angle of the cones and of the band [degrees]
+    frames_table: list[list[float | None]]  #: each frame's [time [s], axis, equator]
+
+
 def orbit(
     out: str | Path, body: int
 ) -> tuple[dict, dict, float, float, pd.DataFrame, np.ndarray, np.ndarray]:
@@ -300,7 +353,7 @@ def orbit(
     return s, info, abs(gamma), aspect_ratio(info), traj, traj.time.to_numpy(), phi
 
 
-def jeffery(out: str | Path, body: int = 1) -> dict:
+def jeffery(out: str | Path, body: int = 1) -> JefferyResult:
     """Jeffery orbit of a spheroid turning in the flow-gradient plane, against eqs. 27-28.
 
     The period is measured from successive passages of the axis through the angle where it
@@ -318,7 +371,7 @@ def jeffery(out: str | Path, body: int = 1) -> dict:
     times = passages(t, phi, reference)
     half = np.diff(times)
     analytic = float(theory.jeffery_period(r_e, gamma))
-    result = {
+    result: JefferyResult = {
         "body": body,
         "aspect_ratio": r_e,
         "shear_rate": shear_rate(s),
@@ -345,7 +398,7 @@ def jeffery(out: str | Path, body: int = 1) -> dict:
     return result
 
 
-def sphere_rotation(out: str | Path, body: int = 1, window: float = 0.25) -> dict:
+def sphere_rotation(out: str | Path, body: int = 1, window: float = 0.25) -> SphereRotation:
     """A sphere's rotation in shear against gamma_dot/2 (a torque-free sphere turns with the
     fluid's rotation, Jeffery's r_e = 1): its angular velocity about the vorticity axis y,
     averaged over the last ``window`` of the run's duration (after the start, when the
@@ -368,7 +421,7 @@ def sphere_rotation(out: str | Path, body: int = 1, window: float = 0.25) -> dic
     }
 
 
-def rate_fit(t: ArrayLike, phi: ArrayLike, shear: float, start: float) -> dict | None:
+def rate_fit(t: ArrayLike, phi: ArrayLike, shear: float, start: float) -> RateFit | None:
     """dphi/dt = shear/2 (kappa + kappa lambda cos 2 phi) fitted to the samples at t >= start;
     None with fewer than 8 samples or no quarter turn (too little of the orbit to fit)."""
     t, phi = np.asarray(t, dtype=float), np.asarray(phi, dtype=float)
@@ -379,7 +432,7 @@ def rate_fit(t: ArrayLike, phi: ArrayLike, shear: float, start: float) -> dict |
     design = np.column_stack([np.ones(keep.sum()), np.cos(2.0 * phi[keep])])
     (mean, amplitude), *_ = np.linalg.lstsq(design, rate[keep], rcond=None)
     kappa, lam = mean / (0.5 * shear), amplitude / mean
-    fit = {
+    fit: RateFit = {
         "mean_rate_ratio": float(kappa),
         "strain_coefficient": float(lam),
         "rate_aspect_ratio": None,
@@ -391,7 +444,7 @@ def rate_fit(t: ArrayLike, phi: ArrayLike, shear: float, start: float) -> dict |
 
 def surface_standoff(
     out: str | Path, body: int = 1, cone_deg: float = 20.0, start: float = 0.0
-) -> dict:
+) -> SurfaceStandoff:
     """How far the fluid stands off a spheroid's surface, near its axis and near its equator.
 
     For each particle-dump frame at t >= ``start``, each fluid particle is taken into the
@@ -417,7 +470,7 @@ def surface_standoff(
     sin_band = np.sin(np.radians(cone_deg))
     axis_d: list[float] = []
     equator_d: list[float] = []
-    table: list[list] = []
+    table: list[list[float | None]] = []
     for ts in u.trajectory:
         if ts.time < start - 1e-9:
             continue

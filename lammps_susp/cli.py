@@ -542,7 +542,8 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
     result = analysis.jeffery(out, args.body)
     outputs.write_json(out / "jeffery.json", result)
     plots = figures.plot_jeffery(out, args.body)
-    if result["period_measured"] is None:
+    error = result["period_rel_error"]  # None exactly when period_measured is
+    if result["period_measured"] is None or error is None:
         print(
             f"body {args.body}: no complete half period yet (analytic period "
             f"{result['period_analytic']:.4g} s); see {plots[0]}"
@@ -552,7 +553,7 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
             f"body {args.body}: r_e = {result['aspect_ratio']:.3g}, period "
             f"{result['period_measured']:.4g} s measured over {result['n_half_periods']} half "
             f"period(s), {result['period_analytic']:.4g} s analytic (eq. 28), error "
-            f"{100 * result['period_rel_error']:+.2f} % -> {out / 'jeffery.json'}"
+            f"{100 * error:+.2f} % -> {out / 'jeffery.json'}"
         )
     fit = result["rate_fit"]
     if fit is not None:

@@ -302,7 +302,7 @@ def _jeffery_rows(out: Path, s: dict) -> list[dict]:
         def number(value: float | None, fmt: str = "{:.4g}") -> str:
             return "-" if value is None else fmt.format(value)
 
-        fit = j["rate_fit"] or {}
+        fit = j["rate_fit"]
         rows.append(
             {
                 "body": b["index"],
@@ -316,8 +316,8 @@ def _jeffery_rows(out: Path, s: dict) -> list[dict]:
                     None if j["period_rel_error"] is None else 100 * j["period_rel_error"],
                     "{:+.2f} %",
                 ),
-                "kappa": number(fit.get("mean_rate_ratio")),
-                "lambda": number(fit.get("strain_coefficient")),
+                "kappa": number(fit["mean_rate_ratio"] if fit else None),
+                "lambda": number(fit["strain_coefficient"] if fit else None),
             }
         )
     return rows

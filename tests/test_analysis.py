@@ -54,6 +54,19 @@ def test_rate_against_eq_27(tmp_path):
     np.testing.assert_allclose(rate[1:-1], theory.jeffery_rate(phi[1:-1], R_E, SHEAR), rtol=1e-3)
 
 
+def test_results_hold_the_keys_their_types_declare(tmp_path):
+    """jeffery's result (jeffery.json), its rate fit and sphere_rotation's result have the
+    keys of JefferyResult, RateFit and SphereRotation, in their order."""
+    out = synthetic_run(tmp_path / "run")
+    result = analysis.jeffery(out)
+    assert list(result) == list(analysis.JefferyResult.__annotations__)
+    assert list(result["rate_fit"]) == list(analysis.RateFit.__annotations__)
+    s = json.loads((out / outputs.SUMMARY).read_text())
+    s["bodies"][0].update(shape="sphere", half_axes=[1e-3] * 3)
+    (out / outputs.SUMMARY).write_text(json.dumps(s))
+    assert list(analysis.sphere_rotation(out)) == list(analysis.SphereRotation.__annotations__)
+
+
 def test_analyze_command_writes_json_and_plots(tmp_path):
     out = synthetic_run(tmp_path / "run")
     proc = run_cli("analyze", out)
