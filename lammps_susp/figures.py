@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import sys
 from collections.abc import Callable, Iterator, Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Literal
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -47,6 +47,7 @@ if TYPE_CHECKING:
     from tqdm import tqdm
 
     from .dump import FrameInfo
+    from .study import BoxExtrapolation, ErrorKey, StudyRow
 
 #: grid points per lattice spacing of the interpolated fields
 FIELD_POINTS_PER_SPACING = 2
@@ -867,26 +868,29 @@ def plot_all(
     return paths
 
 
-def plot_study_resolution(out: Path, rows: list[dict], key: str, order: float | None) -> None:
+def plot_study_resolution(
+    out: Path, rows: list[StudyRow], key: ErrorKey, order: float | None
+) -> None:
     """A resolution study's error against wall time and against resolution (log-log):
     ``study_error_vs_time`` and ``study_error_vs_resolution``."""
-    good = [r for r in rows if r[key] is not None]
+    good = [(r, e) for r in rows if (e := r[key]) is not None]
     if not good:
         return
     label = {
         "period_rel_error": "|period error| [-]",
         "rotation_rel_error": r"|$\omega_y/(\dot\gamma/2) - 1$| [-]",
     }.get(key, "max $|v_x$ error$|/U$ [-]")
-    for x_key, name, xlabel in (
+    along: tuple[tuple[Literal["wall_time_s", "resolution"], str, str], ...] = (
         ("wall_time_s", "study_error_vs_time", "wall time [s]"),
         ("resolution", "study_error_vs_resolution", "particles across H [-]"),
-    ):
+    )
+    for x_key, name, xlabel in along:
         with style.applied():
             fig, ax = style.figure()
-            x = [r[x_key] for r in good]
-            y = [abs(r[key]) for r in good]
+            x = [r[x_key] for r, _ in good]
+            y = [abs(e) for _, e in good]
             ax.loglog(x, y, "o-")
-            for r, xi, yi in zip(good, x, y):
+            for (r, _), xi, yi in zip(good, x, y):
                 ax.annotate(
                     str(r["resolution"]),
                     (xi, yi),
@@ -902,19 +906,23 @@ def plot_study_resolution(out: Path, rows: list[dict], key: str, order: float | 
 
 
 def plot_study_box(
-    out: Path, rows: list[dict], scales: list[float], key: str, fit: dict | None
+    out: Path,
+    rows: list[StudyRow],
+    scales: list[float],
+    key: ErrorKey,
+    fit: BoxExtrapolation | None,
 ) -> None:
     """A box study's error against (H/H0)^-BOX_EXPONENT with its extrapolation to an
     unbounded box: ``study_error_vs_box``."""
     from .study import BOX_EXPONENT
 
-    good = [(s, r) for s, r in zip(scales, rows) if r[key] is not None]
+    good = [(s, e) for s, r in zip(scales, rows) if (e := r[key]) is not None]
     if not good:
         return
     with style.applied():
         fig, ax = style.figure()
         x = [s**-BOX_EXPONENT for s, _ in good]
-        y = [100.0 * r[key] for _, r in good]
+        y = [100.0 * e for _, e in good]
         ax.plot(x, y, "o", label="runs")
         if fit is not None:
             grid = np.linspace(0.0, max(x), 50)

@@ -22,8 +22,8 @@ import math
 import subprocess
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
-from typing import Any
-from collections.abc import Sequence
+from typing import Literal, TypedDict, cast
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 
@@ -57,6 +57,67 @@ COLUMNS = [
     "rotation_rel_error",
     "profile_max_error",
 ]
+
+
+class StudyRow(TypedDict):
+    """One case of a study: a row of study.csv (COLUMNS, an empty cell for None) and of
+    study.json's ``cases`` (measure)."""
+
+    resolution: int  #: particles across the channel
+    box_scale: float | None  #: the scale asked for in a box-size study, else None
+    lx: float | None  #: [m]; None when summary.json has no box
+    ly: float | None  #: [m]
+    height: float  #: [m]
+    n_particles: int
+    n_body_particles: int | None  #: None without bodies
+    dt: float  #: [s]
+    n_steps: int
+    wall_time_s: float
+    # a spheroid in shear: its Jeffery period and rate fit (analysis.jeffery), else None
+    period_measured: float | None  #: [s]
+    period_analytic: float | None  #: [s]
+    period_rel_error: float | None
+    n_half_periods: int | None
+    mean_rate_ratio: float | None  #: kappa of the rate fit (analysis.rate_fit)
+    strain_coefficient: float | None  #: lambda of the rate fit
+    # a sphere in shear: its rotation (analysis.sphere_rotation), else None
+    rotation_rate_ratio: float | None
+    rotation_rel_error: float | None
+    #: without bodies: the largest abs(v_x error) after the start over the reference velocity
+    profile_max_error: float | None
+
+
+#: the error a study follows: the first of these its first case has
+ErrorKey = Literal["period_rel_error", "rotation_rel_error", "profile_max_error"]
+
+
+class BoxExtrapolation(TypedDict):
+    """The error in an unbounded box (extrapolate_to_unbounded): study.json's
+    ``box_extrapolation``."""
+
+    model: str  #: the fitted form, "e(s) = e_inf + C s^-p"
+    error_unbounded: float  #: e_inf
+    coefficient: float  #: C
+    standard_error: float | None  #: e_inf's, from the residuals; None with two points
+    with_exponent_2: float  #: e_inf of the fit with p = 2
+    points: int  #: the measured cases fitted
+
+
+class _StudyResultRequired(TypedDict):
+    scene: str
+    error: ErrorKey  #: the StudyRow column compared
+    axis: Literal["box", "resolution"]
+    convergence_order: float | None  #: of a resolution study (convergence_order)
+    cases: list[StudyRow]
+
+
+class StudyResult(_StudyResultRequired, total=False):
+    """study.json (study)."""
+
+    #: only in a box-size study: None with fewer than two measured cases
+    box_extrapolation: BoxExtrapolation | None
+
+
 #: exponent p of the box-size extrapolation e(s) = e_inf + C s^-p: a force-free body's
 #: disturbance flow (a stresslet) decays as r^-2 and its velocity gradient as r^-3, so the
 #: walls' and the periodic images' effect on the body's rotation as (a/H)^3 and (a/L)^3,
@@ -138,11 +199,11 @@ def _spheroid_in_shear(summary: dict) -> int | None:
     return None
 
 
-def measure(out: Path) -> dict:
+def measure(out: Path) -> StudyRow:
     """The errors of one run against its exact solution."""
     s = analysis.summary(out)
     box = s.get("box")
-    row = {
+    row: StudyRow = {
         "resolution": round(s["height"] / s["spacing"]),
         "box_scale": None,
         "lx": box[0][1] - box[0][0] if box else None,
@@ -168,19 +229,25 @@ def measure(out: Path) -> dict:
     if body is not None:
         j = analysis.jeffery(out, body)
         row.update(
-            period_measured=j["period_measured"],
-            period_analytic=j["period_analytic"],
-            period_rel_error=j["period_rel_error"],
-            n_half_periods=j["n_half_periods"],
+            {
+                "period_measured": j["period_measured"],
+                "period_analytic": j["period_analytic"],
+                "period_rel_error": j["period_rel_error"],
+                "n_half_periods": j["n_half_periods"],
+            }
         )
         if j["rate_fit"]:
             row.update(
-                mean_rate_ratio=j["rate_fit"]["mean_rate_ratio"],
-                strain_coefficient=j["rate_fit"]["strain_coefficient"],
+                {
+                    "mean_rate_ratio": j["rate_fit"]["mean_rate_ratio"],
+                    "strain_coefficient": j["rate_fit"]["strain_coefficient"],
+                }
             )
     elif sphere is not None:
         r = analysis.sphere_rotation(out, sphere)
-        row.update(rotation_rate_ratio=r["rate_ratio"], rotation_rel_error=r["rate_rel_error"])
+        row.update(
+            {"rotation_rate_ratio": r["rate_ratio"], "rotation_rel_error": r["rate_rel_error"]}
+        )
     elif not s.get("bodies"):
         df = analysis.profile_vs_theory(out)
         df = df[df.time > 0]
@@ -200,7 +267,7 @@ def convergence_order(resolutions: Sequence[int], errors: Sequence[float | None]
 
 def extrapolate_to_unbounded(
     scales: Sequence[float], errors: Sequence[float | None], exponent: float = BOX_EXPONENT
-) -> dict | None:
+) -> BoxExtrapolation | None:
     """The error in an unbounded box from errors at box scales s: least squares of
     e(s) = e_inf + C s^-p. ``standard_error``: e_inf's from the residuals (None with two
     points, which the line passes through); ``with_exponent_2``: e_inf of the same fit with
@@ -244,7 +311,7 @@ def study(
     parallel: int = 1,
     overwrite: bool = False,
     progress: bool = True,
-) -> dict:
+) -> StudyResult:
     """Run ``scene`` at each resolution into ``out/res_R``, or, with ``box_scales``, at each
     box scale (:func:`at_box_scale`, at the one resolution given or the scene's own) into
     ``out/box_S``; returns study.json's content."""
@@ -299,16 +366,15 @@ def study(
     if box_scales:
         for row, s in zip(rows, box_scales):
             row["box_scale"] = s
-    key = next(
-        (k for k in ("period_rel_error", "rotation_rel_error") if rows[0][k] is not None),
-        "profile_max_error",
-    )
+    measured: tuple[ErrorKey, ...] = ("period_rel_error", "rotation_rel_error")
+    key: ErrorKey = next((k for k in measured if rows[0][k] is not None), "profile_max_error")
     with open(out / "study.csv", "w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=COLUMNS)
         writer.writeheader()
         for row in rows:
-            writer.writerow({k: ("" if row[k] is None else row[k]) for k in COLUMNS})
-    result: dict[str, Any] = {
+            cells: Mapping[str, object] = row  # COLUMNS are its keys
+            writer.writerow({k: ("" if cells[k] is None else cells[k]) for k in COLUMNS})
+    result: StudyResult = {
         "scene": scene.name,
         "error": key,
         "axis": "box" if box_scales else "resolution",
@@ -357,13 +423,14 @@ def _run_in_subprocess(
         )
 
 
-def format_result(result: dict) -> str:
+def format_result(result: StudyResult) -> str:
     box = result.get("axis") == "box"
     first = "box" if box else "res"
     lines = [f"{first:>5} {'particles':>10} {'steps':>7} {'wall s':>8} {result['error']:>18}"]
     for r in result["cases"]:
         e = r[result["error"]]
-        label = box_scale_label(r["box_scale"]) if box else r["resolution"]
+        # a box study's cases have their scale
+        label = box_scale_label(cast(float, r["box_scale"])) if box else r["resolution"]
         lines.append(
             f"{label:>5} {r['n_particles']:>10} {r['n_steps']:>7} "
             f"{r['wall_time_s']:>8.1f} {'' if e is None else f'{e:.4g}':>18}"

@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 from helpers import run_cli, synthetic_run
-from lammps_susp.study import COLUMNS, convergence_order, measure
+from lammps_susp.study import COLUMNS, StudyRow, convergence_order, measure
 
 SCENE = """[scene]
 name = "couette-study"
@@ -64,6 +64,7 @@ def test_jeffery_columns_of_a_spheroid_run(tmp_path):
     s.update(spacing=5e-4, n_particles={"total": 100}, dt=0.05, n_steps=1200, wall_time_s=3.0)
     (out / "summary.json").write_text(json.dumps(s))
     row = measure(out)
+    assert list(row) == COLUMNS == list(StudyRow.__annotations__)
     assert row["resolution"] == 20 and row["profile_max_error"] is None
     assert abs(row["period_rel_error"]) < 1e-3 and row["period_analytic"] > 0
 
