@@ -11,7 +11,10 @@ import argparse
 import logging
 import os
 import sys
+from collections.abc import Callable
+from contextlib import AbstractContextManager
 from pathlib import Path
+from typing import NoReturn, TypeVar
 
 from .errors import (
     LammpsRunError,
@@ -76,7 +79,7 @@ EPILOG = {
 
 
 class _Parser(argparse.ArgumentParser):
-    def error(self, message):  # one line, exit status 2
+    def error(self, message: str) -> NoReturn:  # one line, exit status 2
         print(f"{self.prog}: error: {message} (see {self.prog} --help)", file=sys.stderr)
         raise SystemExit(2)
 
@@ -100,7 +103,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
-    def command(name: str, summary: str, description: str | None = None):
+    def command(name: str, summary: str, description: str | None = None) -> _Parser:
         return sub.add_parser(
             name,
             help=summary,
@@ -376,11 +379,16 @@ def _positive_float(text: str) -> float:
     return value
 
 
-def _number_list(convert, kind: str, valid_kind: str, valid):
+_T = TypeVar("_T")
+
+
+def _number_list(
+    convert: Callable[[str], _T], kind: str, valid_kind: str, valid: Callable[[_T], bool]
+) -> Callable[[str], list[_T]]:
     """An argparse type: comma-separated values of ``convert`` (``kind``), each ``valid``
     (``valid_kind``)."""
 
-    def parse(text: str) -> list:
+    def parse(text: str) -> list[_T]:
         try:
             values = [convert(x) for x in text.split(",") if x.strip()]
         except ValueError:
@@ -413,7 +421,7 @@ def default_output(name: str) -> Path:
     raise OutputExistsError(f"no free output folder {base}/{name}-NNN: pass -o")
 
 
-def _limits(args):
+def _limits(args: argparse.Namespace) -> AbstractContextManager[None]:
     """The context of a command: with --ignore-limits, the size guard gives way."""
     from contextlib import nullcontext
 
@@ -422,12 +430,12 @@ def _limits(args):
     return limits.ignored() if getattr(args, "ignore_limits", False) else nullcontext()
 
 
-def _cmd_check(args) -> int:
+def _cmd_check(args: argparse.Namespace) -> int:
     with _limits(args):
         return _check(args)
 
 
-def _check(args) -> int:
+def _check(args: argparse.Namespace) -> int:
     import json
 
     from .check import assess
@@ -447,12 +455,12 @@ def _check(args) -> int:
     return 2 if report.refusals else 0
 
 
-def _cmd_run(args) -> int:
+def _cmd_run(args: argparse.Namespace) -> int:
     with _limits(args):
         return _run(args)
 
 
-def _run(args) -> int:
+def _run(args: argparse.Namespace) -> int:
     from .check import assess, require_stable
     from .plan import prepare
     from .quoting import output_folder_value
@@ -516,7 +524,7 @@ def _run(args) -> int:
     return 0
 
 
-def _cmd_render(args) -> int:
+def _cmd_render(args: argparse.Namespace) -> int:
     from .plan import prepare
     from .render import render_input
 
@@ -524,7 +532,7 @@ def _cmd_render(args) -> int:
     return 0
 
 
-def _cmd_analyze(args) -> int:
+def _cmd_analyze(args: argparse.Namespace) -> int:
 
     from . import analysis, figures, outputs
 
@@ -534,7 +542,8 @@ def _cmd_analyze(args) -> int:
     result = analysis.jeffery(out, args.body)
     outputs.write_json(out / "jeffery.json", result)
     plots = figures.plot_jeffery(out, args.body)
-    if result["period_measured"] is None:
+    error = result["period_rel_error"]  # None exactly when period_measured is
+    if result["period_measured"] is None or error is None:
         print(
             f"body {args.body}: no complete half period yet (analytic period "
             f"{result['period_analytic']:.4g} s); see {plots[0]}"
@@ -544,7 +553,7 @@ def _cmd_analyze(args) -> int:
             f"body {args.body}: r_e = {result['aspect_ratio']:.3g}, period "
             f"{result['period_measured']:.4g} s measured over {result['n_half_periods']} half "
             f"period(s), {result['period_analytic']:.4g} s analytic (eq. 28), error "
-            f"{100 * result['period_rel_error']:+.2f} % -> {out / 'jeffery.json'}"
+            f"{100 * error:+.2f} % -> {out / 'jeffery.json'}"
         )
     fit = result["rate_fit"]
     if fit is not None:
@@ -560,7 +569,7 @@ def _cmd_analyze(args) -> int:
     return 0
 
 
-def _cmd_study(args) -> int:
+def _cmd_study(args: argparse.Namespace) -> int:
     from .scene import load_scene
     from .study import format_result, study
 
@@ -583,7 +592,7 @@ def _cmd_study(args) -> int:
     return 0
 
 
-def _cmd_plot(args) -> int:
+def _cmd_plot(args: argparse.Namespace) -> int:
     from . import outputs
     from .figures import parse_times, plot_all
 
@@ -605,7 +614,7 @@ def _cmd_plot(args) -> int:
     return 0
 
 
-def _cmd_report(args) -> int:
+def _cmd_report(args: argparse.Namespace) -> int:
     from . import outputs
     from .report import build_report
 
@@ -624,7 +633,7 @@ def _cmd_report(args) -> int:
     return 0
 
 
-def _cmd_build_lammps(args) -> int:
+def _cmd_build_lammps(args: argparse.Namespace) -> int:
     import time
 
     from .lammps_build import build
@@ -656,14 +665,14 @@ def _cmd_build_lammps(args) -> int:
     return 0
 
 
-def _cmd_schema(_args) -> int:
+def _cmd_schema(_args: argparse.Namespace) -> int:
     from .scene_schema import json_schema_text
 
     sys.stdout.write(json_schema_text())
     return 0
 
 
-def _cmd_info(_args) -> int:
+def _cmd_info(_args: argparse.Namespace) -> int:
     from . import __version__, _env
 
     _env.prepare()

@@ -26,6 +26,7 @@ import sys
 import threading
 import time
 from pathlib import Path
+from types import FrameType
 from collections.abc import Callable
 from typing import Any
 
@@ -158,7 +159,7 @@ class StopRequests:
     (nohup, SIGINT of a background job); the previous ones come back on exit.
     """
 
-    def __init__(self):
+    def __init__(self) -> None:
         self.signum: int | None = None  #: the first signal
         self.count = 0
         self.immediate = False  #: a second signal (one rank): stop at once
@@ -174,7 +175,7 @@ class StopRequests:
         self._old = catch_stop_signals(self._handler)
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, *exc: object) -> None:
         restore_signals(self._old)
         self._old = {}
         if self._wakeup is not None:
@@ -214,7 +215,7 @@ class StopRequests:
             if self.signum is not None:  # a signal before the pipe existed
                 os.write(self._stop_pipe[1], b"s")
 
-    def _handler(self, signum, frame) -> None:
+    def _handler(self, signum: int, frame: FrameType | None) -> None:
         if self._thread is None:
             self._note(signum)
         elif self.signum is None:  # the thread counts; it may not have run yet
@@ -273,7 +274,7 @@ class _Restarts:
             self.recorded = {"restart": name, "step": resumed["step"]}
             self.next = outputs.RESTARTS[1 - outputs.RESTARTS.index(name)]
 
-    def write(self, lmp, step: int, wall_time_s: float) -> str | None:
+    def write(self, lmp: Any, step: int, wall_time_s: float) -> str | None:
         """write_restart into the next file (collective); returns, on rank 0, why
         progress.json could not be written (None when it was)."""
         name = self.next
@@ -567,7 +568,7 @@ def _run(
 
 
 def _stopped(
-    lmp,
+    lmp: Any,
     restarts: _Restarts,
     done: int,
     n_steps: int,
