@@ -26,7 +26,7 @@ import tempfile
 from pathlib import Path
 
 import lammps_susp
-from lammps_susp import _env, scene_from_dict
+from lammps_susp import environment, scene_from_dict
 from lammps_susp.plan import prepare
 from lammps_susp.render import render_input
 
@@ -48,7 +48,7 @@ def machine() -> str:
         pass
     return (
         f"{cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}, "
-        f"Python {platform.python_version()}, LAMMPS wheel {_env.lammps_wheel_version()}, "
+        f"Python {platform.python_version()}, LAMMPS wheel {environment.lammps_wheel_version()}, "
         f"lammps-susp {lammps_susp.__version__}"
     )
 
@@ -57,7 +57,7 @@ def lmp_command(ranks: int) -> list[str]:
     lmp = str(Path(sys.executable).parent / "lmp")
     if ranks == 1:
         return [lmp]
-    return [str(_env.mpirun()), "-np", str(ranks), lmp]
+    return [str(environment.mpirun()), "-np", str(ranks), lmp]
 
 
 def parse_log(text: str) -> dict:

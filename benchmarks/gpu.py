@@ -152,7 +152,7 @@ def _unpack(bundle_dir: Path, dest: Path) -> Path:
 
 def _venv_with_mpich(bundle_dir: Path, where: Path) -> Path:
     """A virtual environment on the machine's own Python packages with the carried mpich
-    wheel installed (its libmpi and mpirun in the layout lammps_susp._env expects)."""
+    wheel installed (its libmpi and mpirun in the layout lammps_susp.environment expects)."""
     subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(where)], check=True)
     wheels = sorted(bundle_dir.glob("mpich-*.whl"))
     py = where / "bin" / "python"
@@ -303,17 +303,17 @@ def _breakdown(text: str) -> dict:
 
 def run_cases(args) -> int:
     sys.path.insert(0, str(ROOT))
-    from lammps_susp import _env
+    from lammps_susp import environment
     from lammps_susp.driver import kokkos_arguments
 
     build = json.loads((Path(args.build) / "build.json").read_text())
     gpu = build["backend"] == "cuda"
-    lib = _env.mpi_library()
+    lib = environment.mpi_library()
     env = dict(
         os.environ,
         LAMMPS_PLUGIN_PATH=str(Path(build["plugin"]).parent),
         OMP_PROC_BIND=os.environ.get("OMP_PROC_BIND", "false"),
-        MPIRUN=str(_env.mpirun() or "mpirun"),
+        MPIRUN=str(environment.mpirun() or "mpirun"),
     )
     carried = Path(build["folder"]) / "lib"  # the bundle's CUDA runtime, when carried
     env["LD_LIBRARY_PATH"] = os.pathsep.join(

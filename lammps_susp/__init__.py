@@ -13,10 +13,10 @@ imported on first use.
 from importlib import import_module
 from typing import Any
 
-from . import _env
+from . import environment
 from .errors import LammpsRunError, OutputExistsError, SceneError, SetupError, SuspError
 
-_env.prepare()
+environment.prepare()
 
 __version__ = "0.1.0"
 

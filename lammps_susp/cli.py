@@ -673,22 +673,22 @@ def _cmd_schema(_args: argparse.Namespace) -> int:
 
 
 def _cmd_info(_args: argparse.Namespace) -> int:
-    from . import __version__, _env
+    from . import __version__, environment
 
-    _env.prepare()
+    environment.prepare()
     from lammps import lammps
 
     with lammps(cmdargs=["-nocite", "-log", "none", "-screen", "none"]) as lmp:
         styles = [s for s in lmp.available_styles("pair") if s.startswith("sph/adami")]
         print(f"lammps-susp {__version__}")
         print(
-            f"LAMMPS {lmp.version()} (wheel {_env.lammps_wheel_version()}), "
+            f"LAMMPS {lmp.version()} (wheel {environment.lammps_wheel_version()}), "
             f"OPENMP {'yes' if lmp.has_package('OPENMP') else 'no'}"
         )
         print(
-            f"plugin: {_env.PLUGIN_FILE} ({'loaded: ' + ', '.join(styles) if styles else 'NOT loaded'})"
+            f"plugin: {environment.PLUGIN_FILE} ({'loaded: ' + ', '.join(styles) if styles else 'NOT loaded'})"
         )
-        print(f"mpirun: {_env.mpirun()}")
+        print(f"mpirun: {environment.mpirun()}")
         return 0 if styles else 1
 
 

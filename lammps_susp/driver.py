@@ -30,7 +30,7 @@ from types import FrameType
 from collections.abc import Callable
 from typing import Any
 
-from . import _env, outputs, rawfiles
+from . import environment, outputs, rawfiles
 from .errors import DamagedOutputError, LammpsRunError, OutputWriteError, SetupError
 
 #: about this many progress updates per run (chunks of steps; identical on every rank)
@@ -377,11 +377,13 @@ def _execute(
                 f"the KOKKOS build's plugin {kokkos['plugin']} is missing: run "
                 f"'lammps-susp build-lammps --kokkos {kokkos['backend']}'"
             )
-        _env.prepare(kokkos_python=kokkos["python_dir"], kokkos_plugin=kokkos["plugin"])
+        environment.prepare(kokkos_python=kokkos["python_dir"], kokkos_plugin=kokkos["plugin"])
     else:
-        _env.prepare()
-        if not _env.plugin_available():
-            raise SetupError(f"plugin {_env.PLUGIN_FILE} is missing: {_env.PLUGIN_ADVICE}")
+        environment.prepare()
+        if not environment.plugin_available():
+            raise SetupError(
+                f"plugin {environment.PLUGIN_FILE} is missing: {environment.PLUGIN_ADVICE}"
+            )
     from lammps import lammps
 
     # driver yes: the input leaves the restart file and the steps to this driver
@@ -479,7 +481,7 @@ def _run(
         if "sph/adami" not in lmp.available_styles("pair"):
             raise SetupError(
                 "LAMMPS did not load pair style sph/adami from "
-                f"{_env.PLUGIN_DIR}: {_env.PLUGIN_ADVICE}"
+                f"{environment.PLUGIN_DIR}: {environment.PLUGIN_ADVICE}"
             )
         if state is not None:
             # the restart file reads: only now cut the outputs back to its step, before
@@ -560,7 +562,7 @@ def _run(
         n_ranks=ranks,
         rank=me,
         lammps_version=str(lmp.version()),
-        lammps_wheel=None if job.get("kokkos") else _env.lammps_wheel_version(),
+        lammps_wheel=None if job.get("kokkos") else environment.lammps_wheel_version(),
         resume_from=restarts.point() if status != "ok" else None,
         resume_fallback=state.get("fallback") if state else None,
     )

@@ -38,7 +38,7 @@ from typing import Any
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from . import _env
+from . import environment
 from .errors import SetupError
 
 log = logging.getLogger(__name__)
@@ -266,7 +266,7 @@ def _check_tools(backend: str) -> dict:
         missing.append("CMake (cmake >= 3.20; e.g. pip install cmake)")
     if not cxx:
         missing.append("a C++20 compiler (g++ >= 10 or clang++; set CXX)")
-    mpicxx = _env.mpich_tool("mpicxx")
+    mpicxx = environment.mpich_tool("mpicxx")
     if not mpicxx:
         missing.append("the mpich wheel's mpicxx (pip install mpich)")
     nvcc = None
@@ -282,7 +282,7 @@ def _check_tools(backend: str) -> dict:
     tools: dict[str, Any] = {
         "cmake": _tool_version([str(cmake), "--version"]),
         "cxx": _tool_version([str(cxx), "--version"]),
-        "mpich": _env.mpich_version(),
+        "mpich": environment.mpich_version(),
     }
     if nvcc:
         out = subprocess.run([str(nvcc), "--version"], capture_output=True, text=True).stdout
@@ -567,7 +567,7 @@ def _build_env(tools: dict) -> dict:
     if nvcc:
         env["PATH"] = str(Path(nvcc).parent) + os.pathsep + env.get("PATH", "")
         env.setdefault("NVCC_WRAPPER_DEFAULT_COMPILER", tools["_paths"]["cxx"])
-    lib = _env.mpi_library()
+    lib = environment.mpi_library()
     if lib is not None:  # lmp links to the mpich wheel's libmpi
         env["LD_LIBRARY_PATH"] = os.pathsep.join(
             [str(lib.parent)] + [p for p in env.get("LD_LIBRARY_PATH", "").split(os.pathsep) if p]

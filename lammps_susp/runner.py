@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, TYPE_CHECKING, cast
 
-from . import _env, driver, outputs
+from . import environment, driver, outputs
 from .check import Report, assess, require_stable
 from .monitors import monitors
 from .errors import (
@@ -317,7 +317,7 @@ def _check_resumable(plan: Plan, out: Path, kokkos: bool = False) -> dict:
 def lammps_reads_restart(path: Path, natoms: int | None = None, threads: int = 1) -> str | None:
     """Why LAMMPS (the wheel's, with the plugin) cannot read the restart file ``path``, or
     None when a throwaway instance reads it, with ``natoms`` particles when given."""
-    _env.prepare()
+    environment.prepare()
     from lammps import lammps
 
     args = ["-nocite", "-screen", "none", "-log", "none", "-var", "restart", str(path)]
@@ -356,15 +356,15 @@ def _run_mpi(
     (driver.STATUS_ENV), which this process reads: a rank still alive after mpirun has
     ended is killed, and a status that summary.json could not hold is still reported
     (then the summary may hold that status only)."""
-    launcher = _env.mpirun()
+    launcher = environment.mpirun()
     if launcher is None:
         raise SetupError("mpirun of the mpich wheel not found: install lammps[mpi]")
-    _env.prepare()  # LD_LIBRARY_PATH for the ranks
+    environment.prepare()  # LD_LIBRARY_PATH for the ranks
     cmd = [
         str(launcher),
         "-np",
         str(np),
-        *_env.python_module_command("lammps_susp.driver"),
+        *environment.python_module_command("lammps_susp.driver"),
         str(out),
     ]
     if resume_from:

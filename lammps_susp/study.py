@@ -27,7 +27,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from . import _env, analysis, figures, outputs
+from . import environment, analysis, figures, outputs
 from .errors import LammpsRunError, SuspError
 from .check import assess, require_stable
 from .plan import prepare
@@ -402,7 +402,7 @@ def _run_in_subprocess(
     if not source.is_file():
         raise SuspError("running cases side by side needs the scene as a file")
     cmd = [
-        *_env.python_module_command("lammps_susp.cli"),
+        *environment.python_module_command("lammps_susp.cli"),
         "run",
         str(source),
         "-o",

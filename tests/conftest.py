@@ -7,7 +7,7 @@ import os
 import pytest
 
 import lammps_susp
-from lammps_susp import _env
+from lammps_susp import environment
 
 
 def pytest_addoption(parser):
@@ -28,9 +28,9 @@ def pytest_collection_modifyitems(config, items):
 
 
 def pytest_configure(config):
-    if not _env.plugin_available():
+    if not environment.plugin_available():
         raise pytest.UsageError(
-            f"lammps-susp plugin missing at {_env.PLUGIN_FILE}: install the "
+            f"lammps-susp plugin missing at {environment.PLUGIN_FILE}: install the "
             "package with 'pip install .' before running the tests"
         )
 

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-from lammps_susp import _env, outputs, theory
+from lammps_susp import environment, outputs, theory
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
@@ -24,7 +24,9 @@ EXAMPLES = ROOT / "examples"
 def cli_command() -> list[str]:
     """The installed lammps-susp console script (next to this Python), or the module."""
     script = Path(sys.executable).parent / "lammps-susp"
-    return [str(script)] if script.exists() else _env.python_module_command("lammps_susp.cli")
+    return (
+        [str(script)] if script.exists() else environment.python_module_command("lammps_susp.cli")
+    )
 
 
 def run_cli(*args, cwd=None, timeout=300) -> subprocess.CompletedProcess:
@@ -38,7 +40,7 @@ def run_cli(*args, cwd=None, timeout=300) -> subprocess.CompletedProcess:
 
 
 def mpirun_command(np: int) -> list[str]:
-    launcher = _env.mpirun()
+    launcher = environment.mpirun()
     if launcher is None:
         pytest.skip("mpirun of the mpich wheel not installed")
     return [str(launcher), "-np", str(np)]

@@ -35,10 +35,10 @@ MODES = {
 
 
 def _prepare(build: Path):
-    from lammps_susp import _env
+    from lammps_susp import environment
 
     record = json.loads((build / "build.json").read_text())
-    _env.prepare(kokkos_python=record["python_dir"], kokkos_plugin=record["plugin"])
+    environment.prepare(kokkos_python=record["python_dir"], kokkos_plugin=record["plugin"])
 
 
 def _new(mode: str):

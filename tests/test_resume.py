@@ -12,7 +12,15 @@ import pandas as pd
 import pytest
 
 from helpers import cli_command, modified, run_cli
-from lammps_susp import OutputExistsError, SceneError, _env, outputs, rawfiles, run, scene_from_dict
+from lammps_susp import (
+    OutputExistsError,
+    SceneError,
+    environment,
+    outputs,
+    rawfiles,
+    run,
+    scene_from_dict,
+)
 from lammps_susp.monitors import monitors
 from lammps_susp.plan import prepare
 from lammps_susp.render import render_input
@@ -60,7 +68,7 @@ def start_and_kill(data, out, after_step):
             "restart_every": plan.numerics.restart_every,
         },
     )
-    proc = subprocess.Popen([*_env.python_module_command("lammps_susp.driver"), str(out)])
+    proc = subprocess.Popen([*environment.python_module_command("lammps_susp.driver"), str(out)])
     progress = out / outputs.PROGRESS
     deadline = time.time() + 120
     while time.time() < deadline and proc.poll() is None:
@@ -180,7 +188,7 @@ def test_ctrl_c_saves_the_state_and_resume_finishes_the_run(tmp_path):
     raw = out / outputs.PROFILE_RAW
     assert raw.read_text().count("# Chunk-averaged data for fix") == 2
     assert len(rawfiles.read_chunk_file(raw)) == 61
-    _env.prepare()
+    environment.prepare()
     from lammps.formats import AvgChunkFile
 
     with pytest.raises(ValueError):
