@@ -177,7 +177,10 @@ def build_geometry(scene: Scene) -> Geometry:
 
 
 def random_quaternion(rng: np.random.Generator) -> tuple[float, float, float, float]:
-    """Uniformly distributed rotation (Shoemake 1992), as (w, x, y, z)."""
+    """Uniformly distributed rotation (Shoemake 1992), as (w, x, y, z).
+
+    Three uniform numbers per body, not scipy's Rotation.random (four normal ones): a seed
+    keeps placing the bodies it placed before."""
     u1, u2, u3 = rng.random(3)
     a, b = np.sqrt(1.0 - u1), np.sqrt(u1)
     return (
