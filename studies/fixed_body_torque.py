@@ -1,0 +1,222 @@
+"""The torque on a spheroid held fixed in the shear flow, at two orientations a quarter turn
+apart: the strain coefficient of Jeffery's rate without the body's own rotation.
+
+For a body turning at Omega in a shear flow of vorticity gamma_dot/2 and strain rate
+gamma_dot/2, Stokes flow makes the torque linear: T = a gamma_dot/2 - b Omega + c gamma_dot/2
+cos 2 phi. The torque-free body turns at dphi/dt = gamma_dot/2 kappa (1 + lambda cos 2 phi)
+with kappa = a/b and lambda = c/a (eq. 27's form): lambda is a property of the torque on a
+body that does not turn, which this script measures directly. Held fixed at phi_0 and at
+phi_0 + pi/2 (the same lattice sites turned a quarter about y, when the body's centre is a
+lattice cell's centre), T_1 - T_2 = 2 c gamma_dot/2 cos 2 phi_0 and T_1 + T_2 = 2 a gamma_dot/2:
+
+    lambda_fixed = (T_1 - T_2) / ((T_1 + T_2) cos 2 phi_0)
+
+to be compared with the rate fit of the free body (lammps-susp analyze) and with Jeffery's
+(r_e^2 - 1)/(r_e^2 + 1). The scene's input is rendered by lammps-susp and changed here only
+to hold the body: no fix rigid/small, the body's particles at rest, the torque about the
+body's centre of mass summed over its particles (which sph/adami gives the fluid's force).
+
+    python studies/fixed_body_torque.py                                   # the CI prolate
+    python studies/fixed_body_torque.py examples/jeffery-accuracy-oblate.toml
+    python studies/fixed_body_torque.py --viscous central --np 2
+
+Runs 2 s of flow per orientation (the torque averaged over the last 0.5 s); what it found is
+on the manual's Bodies page.
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import math
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent / "benchmarks"))
+
+import couette_speed as cs  # noqa: E402  (machine(): the machine's description)
+
+from lammps_susp import environment, theory  # noqa: E402
+from lammps_susp.plan import prepare  # noqa: E402
+from lammps_susp.render import render_input  # noqa: E402
+from lammps_susp.scene import load_scene, scene_from_dict  # noqa: E402
+
+#: the lines of the rendered input that move the bodies or record their rigid motion
+RIGID_LINES = (
+    "fix             rigid_bodies ",
+    "compute         body_state ",
+    "dump            bodies ",
+    "dump_modify     bodies ",
+)
+
+
+def held_input(
+    text: str, center: list[float], every: int, viscous: str, turn: float | None = None
+) -> str:
+    """The rendered input with the body held at rest (or turned about y at ``turn`` rad/s,
+    by fix move) and its torque about ``center`` (about y, the vorticity axis) averaged and
+    written every ``every`` steps to torque.dat."""
+    kept = [line for line in text.splitlines() if not line.startswith(RIGID_LINES)]
+    text = "\n".join(kept) + "\n"
+    if viscous != "morris":
+        marker = "pair_style      sph/adami "
+        k = text.index(marker)
+        end = text.index("\n", k)
+        text = text[:end] + f" viscous {viscous}" + text[end:]
+    xc, _, zc = center
+    motion = "velocity        bodies set 0.0 0.0 0.0 units box\n"
+    if turn is not None:
+        motion += (
+            f"fix             turn bodies move rotate {xc!r} {center[1]!r} {zc!r} 0 1 0 "
+            f"{2 * math.pi / turn!r} units box\n"
+        )
+    hold = (
+        "# the body held at rest or turned (study: fixed_body_torque.py)\n"
+        + motion
+        + f"variable        torque_y atom (z-{zc!r})*fx-(x-{xc!r})*fz\n"
+        "compute         torque bodies reduce sum v_torque_y\n"
+        f"fix             torque_out all ave/time 1 {every} {every} c_torque "
+        "file ${out}/torque.dat\n\n# ---- output"
+    )
+    return text.replace("# ---- output", hold, 1)
+
+
+def run_held(
+    data: dict, out: Path, np_ranks: int, viscous: str, turn: float | None = None
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """Run the scene ``data`` with its body held (or turned at ``turn`` rad/s); the times
+    and torques of torque.dat and the body's particle count."""
+    scene = scene_from_dict(data)
+    plan = prepare(scene)
+    body = plan.geometry.bodies[0]
+    text = held_input(
+        render_input(plan),
+        body.center_of_mass.tolist(),
+        plan.numerics.output_every,
+        viscous,
+        turn,
+    )
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "input.lmp").write_text(text)
+    environment.prepare()
+    lmp = Path(sys.executable).parent / "lmp"
+    launcher = environment.mpirun()
+    cmd = [str(lmp), "-in", "input.lmp", "-var", "out", str(out), "-nocite", "-log", "log.lammps"]
+    if np_ranks > 1 and launcher is not None:
+        cmd = [str(launcher), "-np", str(np_ranks), *cmd]
+    proc = subprocess.run(cmd, cwd=out, capture_output=True, text=True)
+    if proc.returncode != 0:
+        raise SystemExit(f"LAMMPS failed in {out}: {proc.stdout[-800:]}{proc.stderr[-800:]}")
+    rows = np.loadtxt(out / "torque.dat", comments="#")
+    return rows[:, 0] * plan.numerics.dt, rows[:, 1], body.n_particles
+
+
+def last_quarter(t: np.ndarray, torque: np.ndarray) -> tuple[float, float]:
+    last = t >= 0.75 * t[-1]
+    return float(torque[last].mean()), float(torque[last].std())
+
+
+def turning(scene, base: dict, phi0: float, omega: float, args: argparse.Namespace) -> int:
+    """The body turned about y at ``omega`` in fluid at rest between walls at rest: the
+    torque against the orientation phi = phi0 + omega t, fitted (after the first 0.5 s) by
+    T = -b0 omega (1 + beta cos 2 phi + beta' sin 2 phi). In Stokes flow and an unbounded
+    fluid b does not depend on phi (beta = 0); a beta turns the free body's strain
+    coefficient from c/a into about c/a - beta."""
+    data = copy.deepcopy(base)
+    data["walls"] = {"speed": 0.0}
+    data["fluid"].pop("initial_velocity", None)
+    data["run"]["end_time"] = args.end_time
+    print(
+        f"# {scene.name}: turned at {omega:g} rad/s from phi_0 = {phi0:g} in fluid at rest, "
+        f"viscous {args.viscous}, {args.end_time:g} s, {args.np} rank(s); {cs.machine()}"
+    )
+    with tempfile.TemporaryDirectory(prefix="turned-body-") as tmp:
+        start = time.perf_counter()
+        t, torque, n = run_held(data, Path(tmp) / "turn", args.np, args.viscous, turn=omega)
+        wall = time.perf_counter() - start
+    keep = t >= 0.5
+    phi = phi0 + omega * t[keep]
+    design = np.column_stack([np.ones_like(phi), np.cos(2 * phi), np.sin(2 * phi)])
+    coef, *_ = np.linalg.lstsq(design, torque[keep], rcond=None)
+    residual = torque[keep] - design @ coef
+    b0 = -coef[0] / omega
+    print(
+        f"{n} particles, {wall:.0f} s: b0 = {b0:.6g} N m s, beta = {coef[1] / coef[0]:.4f}, "
+        f"beta' = {coef[2] / coef[0]:.4f} (residual sd {residual.std() / abs(coef[0]):.2g} "
+        "of the mean)"
+    )
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument(
+        "scene", nargs="?", default=str(HERE.parent / "examples/jeffery-accuracy-prolate.toml")
+    )
+    p.add_argument("--end-time", type=float, default=2.0, help="seconds of flow per orientation")
+    p.add_argument("--np", type=int, default=2, help="MPI ranks")
+    p.add_argument(
+        "--viscous",
+        choices=("morris", "central"),
+        default="morris",
+        help="the pair style's viscous term (central: at a third of the time step)",
+    )
+    p.add_argument(
+        "--turn",
+        action="store_true",
+        help="instead: the body turned at gamma_dot/2 in fluid at rest (walls at rest), the "
+        "torque against the orientation",
+    )
+    args = p.parse_args(argv)
+
+    scene = load_scene(args.scene)
+    base = copy.deepcopy(scene.data)
+    body = base["bodies"][0]
+    phi0 = float(body.get("phi", 0.0))
+    r_e = body["a"] / body["b"]
+    base["run"] = {
+        **base.get("run", {}),
+        "end_time": args.end_time,
+        "particles_interval": args.end_time,
+    }
+    if args.viscous == "central":
+        base["run"]["dt"] = prepare(scene).numerics.dt / 3.0
+    shear = theory.shear_rate(scene.walls.top, scene.walls.bottom, scene.domain.height)
+    if args.turn:
+        return turning(scene, base, phi0, shear / 2, args)
+    print(
+        f"# {scene.name}: r_e = {r_e:g}, phi_0 = {phi0:g}, viscous {args.viscous}, "
+        f"{args.end_time:g} s of flow per orientation, {args.np} rank(s); {cs.machine()}"
+    )
+    torques = []
+    with tempfile.TemporaryDirectory(prefix="fixed-body-") as tmp:
+        for k, phi in enumerate((phi0, phi0 + math.pi / 2)):
+            data = copy.deepcopy(base)
+            data["bodies"][0]["phi"] = phi
+            start = time.perf_counter()
+            times, torque, n = run_held(data, Path(tmp) / f"phi{k}", args.np, args.viscous)
+            mean, std = last_quarter(times, torque)
+            wall = time.perf_counter() - start
+            torques.append(mean)
+            print(
+                f"phi = {phi:+.4f}: {n} particles, torque {mean:.6g} N m (sd {std:.2g} over "
+                f"the last quarter), {wall:.0f} s"
+            )
+    t1, t2 = torques
+    lam = (t1 - t2) / ((t1 + t2) * math.cos(2 * phi0))
+    jeffery = (r_e**2 - 1) / (r_e**2 + 1)
+    print(
+        f"lambda held fixed: {lam:.4f} (Jeffery {jeffery:.4f}); rotation torque a gamma_dot/2 "
+        f"= {(t1 + t2) / 2:.6g} N m at gamma_dot {shear:g} 1/s"
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
