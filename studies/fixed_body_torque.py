@@ -45,7 +45,7 @@ import couette_speed as cs  # noqa: E402  (machine(): the machine's description)
 from lammps_susp import environment, theory  # noqa: E402
 from lammps_susp.plan import prepare  # noqa: E402
 from lammps_susp.render import render_input  # noqa: E402
-from lammps_susp.scene import load_scene, scene_from_dict  # noqa: E402
+from lammps_susp.scene import Scene, load_scene, scene_from_dict  # noqa: E402
 
 #: the lines of the rendered input that move the bodies or record their rigid motion
 RIGID_LINES = (
@@ -122,18 +122,22 @@ def last_quarter(t: np.ndarray, torque: np.ndarray) -> tuple[float, float]:
     return float(torque[last].mean()), float(torque[last].std())
 
 
-def turning(scene, base: dict, phi0: float, omega: float, args: argparse.Namespace) -> int:
-    """The body turned about y at ``omega`` in fluid at rest between walls at rest: the
-    torque against the orientation phi = phi0 + omega t, fitted (after the first 0.5 s) by
-    T = -b0 omega (1 + beta cos 2 phi + beta' sin 2 phi). In Stokes flow and an unbounded
-    fluid b does not depend on phi (beta = 0); a beta turns the free body's strain
-    coefficient from c/a into about c/a - beta."""
+def turning(scene: Scene, base: dict, phi0: float, omega: float, args: argparse.Namespace) -> int:
+    """The body turned about y at ``omega`` in fluid at rest between walls at rest (or, with
+    --in-shear, in the scene's shear flow): the torque against the orientation phi = phi0 +
+    omega t, fitted (after the first 0.5 s) by T = T0 (1 + beta cos 2 phi + beta' sin 2 phi).
+    At rest T0 = -b0 omega; in Stokes flow and an unbounded fluid b does not depend on phi
+    (beta = 0), and a beta turns the free body's strain coefficient from c/a into about
+    c/a - beta. In the shear flow, superposition makes T = a gamma_dot/2 - b0 omega +
+    c gamma_dot/2 cos 2 phi (the held body's a and c)."""
     data = copy.deepcopy(base)
-    data["walls"] = {"speed": 0.0}
-    data["fluid"].pop("initial_velocity", None)
+    if not args.in_shear:
+        data["walls"] = {"speed": 0.0}
+        data["fluid"].pop("initial_velocity", None)
     data["run"]["end_time"] = args.end_time
+    where = "in the shear flow" if args.in_shear else "in fluid at rest"
     print(
-        f"# {scene.name}: turned at {omega:g} rad/s from phi_0 = {phi0:g} in fluid at rest, "
+        f"# {scene.name}: turned at {omega:g} rad/s from phi_0 = {phi0:g} {where}, "
         f"viscous {args.viscous}, {args.end_time:g} s, {args.np} rank(s); {cs.machine()}"
     )
     with tempfile.TemporaryDirectory(prefix="turned-body-") as tmp:
@@ -145,12 +149,15 @@ def turning(scene, base: dict, phi0: float, omega: float, args: argparse.Namespa
     design = np.column_stack([np.ones_like(phi), np.cos(2 * phi), np.sin(2 * phi)])
     coef, *_ = np.linalg.lstsq(design, torque[keep], rcond=None)
     residual = torque[keep] - design @ coef
-    b0 = -coef[0] / omega
     print(
-        f"{n} particles, {wall:.0f} s: b0 = {b0:.6g} N m s, beta = {coef[1] / coef[0]:.4f}, "
-        f"beta' = {coef[2] / coef[0]:.4f} (residual sd {residual.std() / abs(coef[0]):.2g} "
-        "of the mean)"
+        f"{n} particles, {wall:.0f} s: T = {coef[0]:.6g} + {coef[1]:.6g} cos 2phi + "
+        f"{coef[2]:.6g} sin 2phi N m (residual sd {residual.std():.2g} N m)"
     )
+    if not args.in_shear:
+        print(
+            f"b0 = {-coef[0] / omega:.6g} N m s, beta = {coef[1] / coef[0]:.4f}, "
+            f"beta' = {coef[2] / coef[0]:.4f}"
+        )
     return 0
 
 
@@ -172,6 +179,11 @@ def main(argv: list[str] | None = None) -> int:
         action="store_true",
         help="instead: the body turned at gamma_dot/2 in fluid at rest (walls at rest), the "
         "torque against the orientation",
+    )
+    p.add_argument(
+        "--in-shear",
+        action="store_true",
+        help="with --turn: turned in the scene's shear flow instead of fluid at rest",
     )
     args = p.parse_args(argv)
 
