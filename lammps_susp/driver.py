@@ -408,10 +408,12 @@ def _execute(
                 # an error on some ranks only (LAMMPS's MPIAbortException): the others wait
                 # in a collective call that this rank will not make, so the job must end;
                 # mpirun sees this rank leave without MPI_Finalize and ends the others
-                _finish(out, job, run, report, aborting=True)
-                sys.stdout.flush()
-                sys.stderr.flush()
-                os._exit(1)
+                try:
+                    _finish(out, job, run, report, aborting=True)
+                finally:
+                    sys.stdout.flush()
+                    sys.stderr.flush()
+                    os._exit(1)
     except (DamagedOutputError, OutputWriteError):  # the outputs could not be cut back
         if finalize_mpi:
             lmp.finalize()
