@@ -14,11 +14,13 @@ measurements behind them are on the manual's Numerics page (docs/numerics.md):
   (or body's start) plus the Poiseuille centre-line speed ``|g_parallel| H^2 / (8 nu)`` of
   the body force; a body given a start velocity v compresses the fluid by v/c like a
   piston, so then also ``c >= v/delta``;
-* scenes with bodies: the transport velocity (Adami, Hu & Adams 2013) with ``p_b = rho0 c^2``
-  and no background pressure in the momentum equation (``p0`` only the hydrostatic head
+* scenes with bodies: the transport velocity (Adami, Hu & Adams 2013) with ``p_b = 8 rho0
+  c^2`` and no background pressure in the momentum equation (``p0`` only the hydrostatic head
   ``rho0 |g_z| H``, 0 without gravity): the transport velocity keeps the fluid's particles
   evenly spread next to the bodies, where the background pressure in the momentum equation
-  slowed their rotation (the manual's Bodies page);
+  slowed their rotation; the stronger it is, the closer spheroids turn to Jeffery's rate, up
+  to where its shift per step makes the fluid unstable (32 rho0 c^2 at the acoustic time
+  step; the manual's Bodies page);
 * otherwise no transport velocity and ``p0 = 0.05 rho0 c^2``: five times the pressure
   fluctuation ``delta rho0 c^2``, so pressure stays positive, and at least the hydrostatic
   head. In single-phase flow p0 changes nothing measurable;
@@ -60,7 +62,7 @@ SKIN_MIN, SKIN_MAX = 0.1, 1.0
 CONTACT_RANGE = 0.5  #: default 1/tau in lattice spacings
 CONTACT_CUTOFF = 5.0  #: the contact force is cut off at s = CONTACT_CUTOFF / tau
 BACKGROUND_PRESSURE_FACTOR = 0.05  #: p0 = factor * rho0 c^2 (or the head)
-TRANSPORT_PRESSURE_FACTOR = 1.0  #: p_b = factor * rho0 c^2 in scenes with bodies
+TRANSPORT_PRESSURE_FACTOR = 8.0  #: p_b = factor * rho0 c^2 in scenes with bodies
 DT_SAFETY = 0.8  #: dt = DT_SAFETY * eq. 26 limit
 DEFAULT_OUTPUTS = 20  #: outputs per run when output_interval is not given
 DEFAULT_RESTARTS = 20  #: restart files per run when restart_interval is not given
@@ -242,7 +244,7 @@ def contact_time_step(contact: "ContactParameters", body_masses: Sequence[float]
 
 
 def transport_pressure(scene: Scene, c: float) -> float:
-    """p_b of the transport velocity [Pa]: the scene's, else ``rho0 c^2`` in a scene with
+    """p_b of the transport velocity [Pa]: the scene's, else ``8 rho0 c^2`` in a scene with
     bodies and 0 (off) without."""
     given = scene.fluid.transport_pressure
     if given is not None:
@@ -273,7 +275,7 @@ def choose_numerics(scene: Scene, geometry: Geometry) -> Numerics:
             scene,
             "the transport velocity's background pressure",
             p_b,
-            "rho0 c^2",
+            f"{TRANSPORT_PRESSURE_FACTOR:g} rho0 c^2",
             "give [fluid] transport_pressure or a smaller sound speed",
         )
     p0 = background_pressure(scene, c, p_b)

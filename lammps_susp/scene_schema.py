@@ -391,7 +391,7 @@ class FluidTable(Table):
         None,
         unit="Pa",
         ge=0,
-        default_text=f"{DERIVED}: rho0 c^2 with bodies, else 0 (off)",
+        default_text=f"{DERIVED}: 8 rho0 c^2 with bodies, else 0 (off)",
         notes="> 0: the fluid moves with the transport velocity of that pressure",
         reasons={"greater_than_equal": "0: off"},
     )

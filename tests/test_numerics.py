@@ -20,7 +20,7 @@ def test_speed_of_sound_from_the_wall_speed():
 
 @pytest.mark.parametrize("placed", ["bodies", "random_bodies"])
 def test_scenes_with_bodies_get_the_transport_velocity_and_no_background_pressure(placed):
-    """p_b = rho0 c^2 and p0 = 0 (the hydrostatic head with gravity) for bodies, listed or
+    """p_b = 8 rho0 c^2 and p0 = 0 (the hydrostatic head with gravity) for bodies, listed or
     drawn; a given value of either wins; without bodies p_b = 0 and p0 = 0.05 rho0 c^2."""
     data = modified("domain.lx", 0.012)
     data["domain"]["ly"] = 0.012
@@ -30,7 +30,7 @@ def test_scenes_with_bodies_get_the_transport_velocity_and_no_background_pressur
     else:
         data["random_bodies"] = [{**sphere, "count": 1}]
     num = prepare(scene_from_dict(data)).numerics
-    assert num.transport_pressure == pytest.approx(1000 * 0.1**2, rel=1e-12)
+    assert num.transport_pressure == pytest.approx(8 * 1000 * 0.1**2, rel=1e-12)
     assert num.background_pressure == 0.0
     data["body_force"] = {"acceleration": [0.0, 0.0, -0.5]}
     data["fluid"]["sound_speed"] = 0.1

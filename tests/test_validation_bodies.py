@@ -139,7 +139,7 @@ def spheroid_scene(lx_dx, ly_dx, end_time, sound_speed=None, dt=None):
     gamma a^2/nu = 0.38, axis in the flow-gradient plane starting at phi = -0.4 rad; the axis
     first passes phi = 0 at 0.3 s, then every half period (3.4 s by eq. 28). Sound speed c
     as given, or lammps-susp's own (0.15 m/s, from the wall speed); the fluid's pressures
-    lammps-susp's own for a scene with bodies (the transport velocity with p_b = rho0 c^2, no
+    lammps-susp's own for a scene with bodies (the transport velocity with p_b = 8 rho0 c^2, no
     background pressure: docs/bodies.md). Time step dt as given, or lammps-susp's own."""
     h = 30 * DX
     data = copy.deepcopy(BASE)
