@@ -188,10 +188,15 @@ def spheroid(tmp_path_factory):
 def test_spheroid_turns_in_its_jeffery_orbit(spheroid):
     """Regression guard for the orbit: the axis stays in the flow-gradient plane, turns the
     right way all along, and the period (the two half periods) is within 10 % of eq. 28
-    (seen: +3.1 %)."""
+    (seen: +3.1 %). In the plane within 0.01 rad: the scene is symmetric about it, but
+    round-off breaks the symmetry and the fluid's particle noise, which the transport
+    velocity's push stirs, grows it until the axis wobbles out of the plane by about 1e-3
+    rad (seen: 5e-4 rad at t = 7.6 s with p_b = 8 rho0 c^2, 3e-12 with rho0 c^2;
+    docs/bodies.md); a torque out of the plane of the order of the one in it would turn the
+    axis by O(1) rad within a period."""
     result, traj = spheroid
     assert result["n_half_periods"] == 2
-    assert np.allclose(traj.theta, math.pi / 2, atol=1e-6)
+    assert np.allclose(traj.theta, math.pi / 2, atol=0.01)
     assert abs(result["period_rel_error"]) < 0.10
     phi = analysis.unwrapped_angle(traj.phi)
     assert np.all(np.diff(phi) > 0)  # dphi/dt > 0 all along (eq. 27)
