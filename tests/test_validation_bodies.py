@@ -204,12 +204,13 @@ def test_spheroid_turns_in_its_jeffery_orbit(spheroid):
 
 def test_spheroid_half_period_within_4_percent_of_eq_28(spheroid):
     """Resolution 30 (a = 4.5 dx, b = 3 dx), Re_p 0.38, box 40 x 32 x 30 dx. The second half
-    period, after the start transient, within 4 % of eq. 28 (seen: +3.1 %, the first half
-    period +3.2 %; without the transport velocity and with p0 = 0.01 rho0 c^2 +4.3 % and
-    +4.8 %), and the mean rotation (rate fit) within 2 % of gamma_dot/2 (seen 0.992). What is
-    left is the discretised body's strain coefficient (lambda 0.429 against eq. 27's 0.385; it
-    shrinks slowly with the resolution, docs/bodies.md) and the box (half a point); which
-    lattice sites the body takes moves a half period by about 1 point (docs/bodies.md)."""
+    period, after the start transient, within 4 % of eq. 28 (seen with p_b = rho0 c^2: +3.1 %,
+    the first half period +3.2 %; without the transport velocity and with p0 = 0.01 rho0 c^2
+    +4.3 % and +4.8 %; the example's period with today's 8 rho0 c^2: +2.2 %), and the mean
+    rotation (rate fit) within 2 % of gamma_dot/2 (seen 0.992). What is left is the
+    discretised body's strain coefficient (lambda 0.413 at 8 rho0 c^2, 0.429 at rho0 c^2,
+    against eq. 27's 0.385; docs/bodies.md) and the box (half a point); which lattice sites
+    the body takes moves a half period by about 1 point (docs/bodies.md)."""
     result, _ = spheroid
     error = _second_half_period_error(result)
     assert abs(error) <= 0.04, error
