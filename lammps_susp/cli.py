@@ -543,7 +543,7 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
     outputs.write_json(out / "jeffery.json", result)
     plots = figures.plot_jeffery(out, args.body)
     error = result["period_rel_error"]  # None exactly when period_measured is
-    if result["period_measured"] is None or error is None:
+    if error is None:
         print(
             f"body {args.body}: no complete half period yet (analytic period "
             f"{result['period_analytic']:.4g} s); see {plots[0]}"

@@ -337,26 +337,24 @@ def finish(out: Path, job: outputs.Job, run: outputs.RunRecord) -> outputs.Summa
     named in the status, which is then no longer "ok"; so is a summary.json that cannot be
     written (the summary is still returned, with summary_written false)."""
     summary = summary_of(job, run)
-    status = run.status
     n_outputs, problems = convert(out, job)
     if n_outputs is not None:
         summary["n_outputs"] = n_outputs
     if problems:
         text = "; ".join(f"{', '.join(names)} {why}" for why, names in problems.items())
-        summary["status"] = (
-            f"{status}; {text}" if status != "ok" else f"the run completed, but {text}"
-        )
+        summary["status"] = _with_problem(summary["status"], text)
     try:
         outputs.write_json(out / outputs.SUMMARY, summary)
     except OutputWriteError as err:
         text = f"{outputs.SUMMARY} cannot be written: {getattr(err, 'reason', err)}"
-        summary["status"] = (
-            f"{summary['status']}; {text}"
-            if summary["status"] != "ok"
-            else f"the run completed, but {text}"
-        )
+        summary["status"] = _with_problem(summary["status"], text)
         summary["summary_written"] = False
     return summary
+
+
+def _with_problem(status: str, text: str) -> str:
+    """A run's status with a problem of its outputs added: an "ok" run completed, but."""
+    return f"{status}; {text}" if status != "ok" else f"the run completed, but {text}"
 
 
 # ---------------------------------------------------------------------------- cutting back

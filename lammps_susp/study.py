@@ -36,28 +36,6 @@ from .scene import Scene, load_scene, scene_from_dict
 
 log = logging.getLogger(__name__)
 
-COLUMNS = [
-    "resolution",
-    "box_scale",
-    "lx",
-    "ly",
-    "height",
-    "n_particles",
-    "n_body_particles",
-    "dt",
-    "n_steps",
-    "wall_time_s",
-    "period_measured",
-    "period_analytic",
-    "period_rel_error",
-    "n_half_periods",
-    "mean_rate_ratio",
-    "strain_coefficient",
-    "rotation_rate_ratio",
-    "rotation_rel_error",
-    "profile_max_error",
-]
-
 
 class StudyRow(TypedDict):
     """One case of a study: a row of study.csv (COLUMNS, an empty cell for None) and of
@@ -85,6 +63,10 @@ class StudyRow(TypedDict):
     rotation_rel_error: float | None
     #: without bodies: the largest abs(v_x error) after the start over the reference velocity
     profile_max_error: float | None
+
+
+#: study.csv's columns: StudyRow's keys, in their order
+COLUMNS = list(StudyRow.__annotations__)
 
 
 #: the error a study follows: the first of these its first case has
