@@ -12,13 +12,20 @@ lattice cell's centre), T_1 - T_2 = 2 c gamma_dot/2 cos 2 phi_0 and T_1 + T_2 = 
     lambda_fixed = (T_1 - T_2) / ((T_1 + T_2) cos 2 phi_0)
 
 to be compared with the rate fit of the free body (lammps-susp analyze) and with Jeffery's
-(r_e^2 - 1)/(r_e^2 + 1). The scene's input is rendered by lammps-susp and changed here only
-to hold the body: no fix rigid/small, the body's particles at rest, the torque about the
-body's centre of mass summed over its particles (which sph/adami gives the fluid's force).
+(r_e^2 - 1)/(r_e^2 + 1). phi_0 here is the orientation of the body's particles (their
+principal axis), which on the lattice differs from the scene's phi by a few degrees. The
+scene's input is rendered by lammps-susp and changed here only to hold the body: no fix
+rigid/small, the body's particles at rest, the torque about the body's centre of mass
+summed over its particles (which sph/adami gives the fluid's force).
 
     python studies/fixed_body_torque.py                                   # the CI prolate
     python studies/fixed_body_torque.py examples/jeffery-accuracy-oblate.toml
     python studies/fixed_body_torque.py --viscous central --np 2
+    python studies/fixed_body_torque.py --turn --in-shear --end-time 3.6 --split 23
+
+With ``--split`` the atoms are written every that many steps and LAMMPS reruns those frames
+(``rerun``) with the scene's viscosity and with none: the torque of the pressure terms alone,
+and the viscous term's as the difference.
 
 Runs 2 s of flow per orientation (the torque averaged over the last 0.5 s); what it found is
 on the manual's Bodies page.
@@ -27,18 +34,22 @@ on the manual's Bodies page.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import copy
 import math
 import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent / "benchmarks"))
+# the checkout's lammps_susp before an installed copy (which may be older), and the
+# benchmarks' helpers
+sys.path[:0] = [str(HERE.parent), str(HERE.parent / "benchmarks")]
 
 import couette_speed as cs  # noqa: E402  (machine(): the machine's description)
 
@@ -87,11 +98,64 @@ def held_input(
     return text.replace("# ---- output", hold, 1)
 
 
+RUN_LINE = 'if              "${driver} == no" then "run '
+#: the viscosity the pressure-only rerun gives the pair style (it takes only mu > 0)
+NO_VISCOSITY = 1e-30
+
+
+def launch(out: Path, np_ranks: int, name: str = "input.lmp") -> None:
+    """Run LAMMPS on ``out/name`` in ``out``."""
+    environment.prepare()
+    lmp = Path(sys.executable).parent / "lmp"
+    launcher = environment.mpirun()
+    log = Path(name).stem + ".log"
+    cmd = [str(lmp), "-in", name, "-var", "out", str(out), "-nocite", "-log", log]
+    if np_ranks > 1 and launcher is not None:
+        cmd = [str(launcher), "-np", str(np_ranks), *cmd]
+    proc = subprocess.run(cmd, cwd=out, capture_output=True, text=True)
+    if proc.returncode != 0:
+        raise SystemExit(f"LAMMPS failed in {out}: {proc.stdout[-800:]}{proc.stderr[-800:]}")
+
+
+def rerun_input(text: str, mu: float | None, name: str) -> str:
+    """The held input re-evaluating the frames of frames.lammpstrj (rerun) with the pair
+    style's viscosity ``mu`` (None: the scene's), writing each frame's torque to ``name``
+    and the forces on the body's atoms to NAME_atoms.lammpstrj."""
+    kept = [
+        line
+        for line in text.splitlines()
+        if not line.startswith((RUN_LINE, "fix             torque_out ", "dump            "))
+        and not line.startswith("dump_modify ")
+    ]
+    text = "\n".join(kept) + "\n"
+    if mu is not None:
+        start = text.index(" mu ", text.index("pair_style      sph/adami ")) + 4
+        end = text.index(" ", start)
+        text = text[:start] + repr(mu) + text[end:]
+    stem = Path(name).stem
+    return text + (
+        f'fix             torque_print all print 1 "$(step) $(c_torque:%.12g)" file '
+        f"${{out}}/{name} screen no\n"
+        f"dump            body_forces bodies custom 1 ${{out}}/{stem}_atoms.lammpstrj "
+        "id x y z fx fy fz\n"
+        "dump_modify     body_forces format float %.17g sort id\n"
+        "rerun           ${out}/frames.lammpstrj dump x y z vx vy vz\n"
+    )
+
+
 def run_held(
-    data: dict, out: Path, np_ranks: int, viscous: str, turn: float | None = None
-) -> tuple[np.ndarray, np.ndarray, int]:
+    data: dict,
+    out: Path,
+    np_ranks: int,
+    viscous: str,
+    turn: float | None = None,
+    split_every: int | None = None,
+) -> tuple[np.ndarray, np.ndarray, int, np.ndarray | None]:
     """Run the scene ``data`` with its body held (or turned at ``turn`` rad/s); the times
-    and torques of torque.dat and the body's particle count."""
+    and torques of torque.dat and the body's particle count. With ``split_every`` the atoms
+    are also written every that many steps, and two reruns of those frames give the torque
+    with the scene's viscosity and with none (the pressure's part): rows of time, torque,
+    pressure's torque (else None)."""
     scene = scene_from_dict(data)
     plan = prepare(scene)
     body = plan.geometry.bodies[0]
@@ -102,24 +166,79 @@ def run_held(
         viscous,
         turn,
     )
+    frames_dump = (
+        f"dump            frames all custom {split_every} ${{out}}/frames.lammpstrj "
+        "id type x y z vx vy vz\ndump_modify     frames format float %.17g\n"
+    )
+    run_text = text
+    if split_every is not None:
+        k = text.index(RUN_LINE)
+        run_text = text[:k] + frames_dump + text[k:]
     out.mkdir(parents=True, exist_ok=True)
-    (out / "input.lmp").write_text(text)
-    environment.prepare()
-    lmp = Path(sys.executable).parent / "lmp"
-    launcher = environment.mpirun()
-    cmd = [str(lmp), "-in", "input.lmp", "-var", "out", str(out), "-nocite", "-log", "log.lammps"]
-    if np_ranks > 1 and launcher is not None:
-        cmd = [str(launcher), "-np", str(np_ranks), *cmd]
-    proc = subprocess.run(cmd, cwd=out, capture_output=True, text=True)
-    if proc.returncode != 0:
-        raise SystemExit(f"LAMMPS failed in {out}: {proc.stdout[-800:]}{proc.stderr[-800:]}")
+    (out / "input.lmp").write_text(run_text)
+    launch(out, np_ranks)
     rows = np.loadtxt(out / "torque.dat", comments="#")
-    return rows[:, 0] * plan.numerics.dt, rows[:, 1], body.n_particles
+    t, torque = rows[:, 0] * plan.numerics.dt, rows[:, 1]
+    if split_every is None:
+        return t, torque, body.n_particles, None
+    parts = []
+    for mu, name in ((None, "torque_full.dat"), (NO_VISCOSITY, "torque_pressure.dat")):
+        (out / f"rerun_{name[:-4]}.lmp").write_text(rerun_input(text, mu, name))
+        launch(out, np_ranks, f"rerun_{name[:-4]}.lmp")
+        parts.append(np.loadtxt(out / name, comments="#", ndmin=2))
+    full, pressure = parts
+    split = np.column_stack([full[:, 0] * plan.numerics.dt, full[:, 1], pressure[:, 1]])
+    return t, torque, body.n_particles, split
+
+
+@contextlib.contextmanager
+def work_folder(keep: str | None, prefix: str) -> Iterator[str]:
+    """The runs' folder: ``keep`` (made, refused if it holds files), else a temporary one."""
+    if keep is None:
+        with tempfile.TemporaryDirectory(prefix=prefix) as tmp:
+            yield tmp
+        return
+    folder = Path(keep)
+    if folder.exists() and any(folder.iterdir()):
+        raise SystemExit(f"--keep {keep}: the folder holds files already; give an empty one")
+    folder.mkdir(parents=True, exist_ok=True)
+    yield str(folder)
+
+
+def sampled_phi(positions: np.ndarray, nominal: float, r_e: float) -> float:
+    """The orientation phi of the body's axis as its particles have it: the principal axis
+    of their second moments in the flow-gradient plane (x, z; the axis is (sin phi, 0,
+    cos phi)), the largest moment's for a prolate body, the smallest's for an oblate one,
+    taken within pi/2 of ``nominal``. On a lattice it differs from the scene's phi by a few
+    degrees, which turns part of a cos 2phi torque into a sin 2phi one if not accounted for."""
+    d = positions - positions.mean(axis=0)
+    w, v = np.linalg.eigh(d.T @ d)
+    axis = v[:, -1] if r_e >= 1.0 else v[:, 0]
+    phi = math.atan2(axis[0], axis[2])
+    return phi + math.pi * round((nominal - phi) / math.pi)
 
 
 def last_quarter(t: np.ndarray, torque: np.ndarray) -> tuple[float, float]:
     last = t >= 0.75 * t[-1]
     return float(torque[last].mean()), float(torque[last].std())
+
+
+def fit_orientation(t: np.ndarray, torque: np.ndarray, phi0: float, omega: float) -> np.ndarray:
+    """T = c0 + c1 cos 2phi + c2 sin 2phi fitted after the first 0.5 s, phi = phi0 + omega t;
+    the coefficients and the residual's standard deviation."""
+    keep = t >= 0.5
+    phi = phi0 + omega * t[keep]
+    design = np.column_stack([np.ones_like(phi), np.cos(2 * phi), np.sin(2 * phi)])
+    coef, *_ = np.linalg.lstsq(design, torque[keep], rcond=None)
+    residual = torque[keep] - design @ coef
+    return np.append(coef, residual.std())
+
+
+def coef_text(coef: np.ndarray) -> str:
+    return (
+        f"{coef[0]:.6g} + {coef[1]:.6g} cos 2phi + {coef[2]:.6g} sin 2phi N m "
+        f"(residual sd {coef[3]:.2g} N m)"
+    )
 
 
 def turning(scene: Scene, base: dict, phi0: float, omega: float, args: argparse.Namespace) -> int:
@@ -140,19 +259,22 @@ def turning(scene: Scene, base: dict, phi0: float, omega: float, args: argparse.
         f"# {scene.name}: turned at {omega:g} rad/s from phi_0 = {phi0:g} {where}, "
         f"viscous {args.viscous}, {args.end_time:g} s, {args.np} rank(s); {cs.machine()}"
     )
-    with tempfile.TemporaryDirectory(prefix="turned-body-") as tmp:
+    with work_folder(args.keep, "turned-body-") as tmp:
         start = time.perf_counter()
-        t, torque, n = run_held(data, Path(tmp) / "turn", args.np, args.viscous, turn=omega)
+        t, torque, n, split = run_held(
+            data, Path(tmp) / "turn", args.np, args.viscous, turn=omega, split_every=args.split
+        )
         wall = time.perf_counter() - start
-    keep = t >= 0.5
-    phi = phi0 + omega * t[keep]
-    design = np.column_stack([np.ones_like(phi), np.cos(2 * phi), np.sin(2 * phi)])
-    coef, *_ = np.linalg.lstsq(design, torque[keep], rcond=None)
-    residual = torque[keep] - design @ coef
-    print(
-        f"{n} particles, {wall:.0f} s: T = {coef[0]:.6g} + {coef[1]:.6g} cos 2phi + "
-        f"{coef[2]:.6g} sin 2phi N m (residual sd {residual.std():.2g} N m)"
-    )
+    coef = fit_orientation(t, torque, phi0, omega)
+    print(f"{n} particles, {wall:.0f} s: T = {coef_text(coef)}")
+    if split is not None:
+        parts = {
+            "rerun, all": split[:, 1],
+            "pressure": split[:, 2],
+            "viscous": split[:, 1] - split[:, 2],
+        }
+        for label, values in parts.items():
+            print(f"  {label}: T = {coef_text(fit_orientation(split[:, 0], values, phi0, omega))}")
     if not args.in_shear:
         print(
             f"b0 = {-coef[0] / omega:.6g} N m s, beta = {coef[1] / coef[0]:.4f}, "
@@ -185,13 +307,30 @@ def main(argv: list[str] | None = None) -> int:
         action="store_true",
         help="with --turn: turned in the scene's shear flow instead of fluid at rest",
     )
+    p.add_argument(
+        "--split",
+        type=int,
+        metavar="STEPS",
+        help="also write the atoms every STEPS steps and rerun those frames with the scene's "
+        "viscosity and with none: the torque's pressure and viscous parts",
+    )
+    p.add_argument(
+        "--keep",
+        metavar="FOLDER",
+        help="run in FOLDER (new or empty) and keep the inputs, logs, torques and frames",
+    )
     args = p.parse_args(argv)
 
     scene = load_scene(args.scene)
     base = copy.deepcopy(scene.data)
     body = base["bodies"][0]
-    phi0 = float(body.get("phi", 0.0))
+    nominal = float(body.get("phi", 0.0))
     r_e = body["a"] / body["b"]
+    phi0 = sampled_phi(prepare(scene).geometry.bodies[0].positions, nominal, r_e)
+    print(
+        f"# the body's particles put its axis at phi = {phi0:.4f} (the scene's phi: {nominal:g}); "
+        "the fits use the particles'"
+    )
     base["run"] = {
         **base.get("run", {}),
         "end_time": args.end_time,
@@ -206,13 +345,17 @@ def main(argv: list[str] | None = None) -> int:
         f"# {scene.name}: r_e = {r_e:g}, phi_0 = {phi0:g}, viscous {args.viscous}, "
         f"{args.end_time:g} s of flow per orientation, {args.np} rank(s); {cs.machine()}"
     )
-    torques = []
-    with tempfile.TemporaryDirectory(prefix="fixed-body-") as tmp:
-        for k, phi in enumerate((phi0, phi0 + math.pi / 2)):
+    torques: list[float] = []
+    pressure_torques: list[float] = []
+    viscous_torques: list[float] = []
+    with work_folder(args.keep, "fixed-body-") as tmp:
+        for k, phi in enumerate((nominal, nominal + math.pi / 2)):
             data = copy.deepcopy(base)
             data["bodies"][0]["phi"] = phi
             start = time.perf_counter()
-            times, torque, n = run_held(data, Path(tmp) / f"phi{k}", args.np, args.viscous)
+            times, torque, n, split = run_held(
+                data, Path(tmp) / f"phi{k}", args.np, args.viscous, split_every=args.split
+            )
             mean, std = last_quarter(times, torque)
             wall = time.perf_counter() - start
             torques.append(mean)
@@ -220,13 +363,29 @@ def main(argv: list[str] | None = None) -> int:
                 f"phi = {phi:+.4f}: {n} particles, torque {mean:.6g} N m (sd {std:.2g} over "
                 f"the last quarter), {wall:.0f} s"
             )
-    t1, t2 = torques
-    lam = (t1 - t2) / ((t1 + t2) * math.cos(2 * phi0))
+            if split is not None:
+                full, _ = last_quarter(split[:, 0], split[:, 1])
+                pressure, _ = last_quarter(split[:, 0], split[:, 2])
+                pressure_torques.append(pressure)
+                viscous_torques.append(full - pressure)
+                print(
+                    f"  rerun frames: torque {full:.6g} N m, the pressure's {pressure:.6g}, "
+                    f"the viscous term's {full - pressure:.6g}"
+                )
     jeffery = (r_e**2 - 1) / (r_e**2 + 1)
+    cos2 = math.cos(2 * phi0)
+    t1, t2 = torques
     print(
-        f"lambda held fixed: {lam:.4f} (Jeffery {jeffery:.4f}); rotation torque a gamma_dot/2 "
-        f"= {(t1 + t2) / 2:.6g} N m at gamma_dot {shear:g} 1/s"
+        f"lambda held fixed: {(t1 - t2) / ((t1 + t2) * cos2):.4f} (Jeffery {jeffery:.4f}); "
+        f"rotation torque a gamma_dot/2 = {(t1 + t2) / 2:.6g} N m at gamma_dot {shear:g} 1/s"
     )
+    if args.split is None:
+        return 0
+    for label, (p1, p2) in (("pressure", pressure_torques), ("viscous", viscous_torques)):
+        print(
+            f"  the {label} part: a gamma_dot/2 = {(p1 + p2) / 2:.6g} N m, c gamma_dot/2 = "
+            f"{(p1 - p2) / (2 * cos2):.6g} N m"
+        )
     return 0
 
 

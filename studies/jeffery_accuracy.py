@@ -36,7 +36,9 @@ from pathlib import Path
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent / "benchmarks"))
+# the checkout's lammps_susp before an installed copy (which may be older), and the
+# benchmarks' helpers
+sys.path[:0] = [str(HERE.parent), str(HERE.parent / "benchmarks")]
 
 import couette_speed as cs  # noqa: E402  (machine(): the machine's description)
 
