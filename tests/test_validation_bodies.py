@@ -232,6 +232,53 @@ def test_spheroid_in_a_wider_box_turns_within_5_percent_of_eq_28(tmp_path):
     assert abs(result["rate_fit"]["mean_rate_ratio"] - 1.0) <= 0.03, result["rate_fit"]
 
 
+def _unbounded_period_error(tmp_path, example: str) -> dict:
+    """``lammps-susp study EXAMPLE --box-scales 1,1.27,1.55 --np 2``: the spheroid's period
+    over its half periods in the example's box and in boxes 1.27 and 1.55 times as large
+    (same lattice spacing, shear rate, c and pressures), extrapolated to an unbounded box by
+    e(s) = e_inf + C s^-3 (docs/bodies.md, "Confinement and periodic images, separated")."""
+    from lammps_susp.study import study
+
+    result = study(
+        EXAMPLES / example,
+        None,
+        tmp_path / "study",
+        box_scales=[1.0, 1.27, 1.55],
+        np_per_case=2,
+        progress=False,
+    )
+    assert result["error"] == "period_rel_error"
+    return result["box_extrapolation"]
+
+
+@pytest.mark.slow
+def test_prolate_spheroid_period_within_2_percent_of_eq_28_unbounded(tmp_path):
+    """Issue 16's target for the prolate spheroid (examples/jeffery-accuracy-prolate.toml:
+    r_e = 1.5, a = 4.5 dx, b = 3 dx, resolution 30, Re_p 0.38, lammps-susp's defaults: the
+    transport velocity at 8 rho0 c^2): the discretisation error of its period, the box's
+    share taken off by the extrapolation, within 2 % of eq. 28 (seen: +2.16 %, +2.01 %,
+    +1.99 % in the three boxes, unbounded +1.91 % +- 0.03). About 50 minutes here."""
+    fit = _unbounded_period_error(tmp_path, "jeffery-accuracy-prolate.toml")
+    assert abs(fit["error_unbounded"]) <= 0.02, fit
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(
+    strict=True,
+    reason="issue 16's target not met: the disc's period is +3.5 % unbounded at the default "
+    "p_b = 8 rho0 c^2 (docs/bodies.md)",
+)
+def test_oblate_spheroid_period_within_2_percent_of_eq_28_unbounded(tmp_path):
+    """The same for the oblate spheroid (examples/jeffery-accuracy-oblate.toml: r_e = 0.5,
+    4.5 particles across its thin axis, the thickness of the paper's case (c) at the paper's
+    resolution; resolution 30, Re_p 0.34): its period over two half periods, box-extrapolated,
+    within 2 % of eq. 28. Not met yet (seen: +3.43 %, +3.30 %, +3.59 %, unbounded +3.51 % +-
+    0.24), hence expected to fail; strict, so that meeting it fails the mark and the test is
+    made a plain one. About 50 minutes here."""
+    fit = _unbounded_period_error(tmp_path, "jeffery-accuracy-oblate.toml")
+    assert abs(fit["error_unbounded"]) <= 0.02, fit
+
+
 # Dilute suspension: Einstein's 1 + 2.5 phi (issue 4, item 9)
 
 
