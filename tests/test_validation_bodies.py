@@ -33,7 +33,7 @@ def scene(lx, ly, body, end_time, viscosity=0.1, output_interval=0.02, **extra):
 def test_sphere_on_the_centre_plane_turns_at_half_the_shear_rate(tmp_path):
     """Sphere radius 4 dx (280 particles) in a 24 x 24 dx box, Re_p = gamma a^2/nu = 0.08:
     after 0.3 s (7 viscous times a^2/nu) omega_y within 3 % of gamma_dot/2 = 1 rad/s.
-    Seen: 0.980 (confinement 2a/H = 0.4 and the periodic images slow a sphere by about that
+    Seen: 0.982 (confinement 2a/H = 0.4 and the periodic images slow a sphere by about that
     much; the box-size test below separates them)."""
     body = {"shape": "sphere", "radius": 4 * DX, "center": [0.006, 0.006, 0.005]}
     result = run(scene(0.012, 0.012, body, 0.3), tmp_path / "out", np=2, progress=False)
@@ -51,8 +51,8 @@ def test_sphere_turns_at_half_the_shear_rate_in_an_unbounded_box(tmp_path):
     averaged over the last quarter of the run, extrapolated to an unbounded box by e(s) =
     e_inf + C s^-3 (lammps-susp study --box-scales; a torque-free sphere's disturbance is a
     stresslet, whose images' velocity gradient at the sphere decays as s^-3): within 1 % of
-    gamma_dot/2 (seen: -0.49 %; the s^-2 fit +0.01 %). The walls and the periodic images
-    slow it in each box (seen: -2.2 %, -1.5 %, -1.0 %). About 6 minutes here."""
+    gamma_dot/2 (seen: -0.21 %; the s^-2 fit +0.27 %). The walls and the periodic images
+    slow it in each box (seen: -1.9 %, -1.2 %, -0.7 %). About 6 minutes here."""
     from lammps_susp.study import study
 
     result = study(
@@ -116,10 +116,10 @@ def test_heavy_body_settles_and_neutral_body_stays(tmp_path):
     of its volume-equivalent radius (the lattice sphere holds 136 particles: a = 3.19 dx,
     U_s = 5.65e-4 m/s). The walls 2.2 diameters away, the periodic images and the not yet
     terminal start slow it; a hydrodynamic radius below the volume one (see the Jeffery
-    test) speeds it up: between 0.4 and 1.2 U_s (seen: 0.60). The neutrally buoyant sphere's
+    test) speeds it up: between 0.4 and 1.2 U_s (seen: 0.61). The neutrally buoyant sphere's
     buoyancy (the hydrostatic pressure that the walls' Adami pressure carries) balances its
     weight: relative to the fluid beside it, it moves less than 2 % as far as the heavy one
-    (seen: 0.2 %)."""
+    (seen: 0.9 %)."""
     heavy_dz, heavy_vz, info = _settling(tmp_path, 2000.0, "heavy")
     radius = (3.0 * info["volume"] / (4.0 * math.pi)) ** (1.0 / 3.0)
     stokes = 2 * 1000.0 * 0.1 * radius**2 / (9 * 0.1)
@@ -188,7 +188,7 @@ def spheroid(tmp_path_factory):
 def test_spheroid_turns_in_its_jeffery_orbit(spheroid):
     """Regression guard for the orbit: the axis stays in the flow-gradient plane, turns the
     right way all along, and the period (the two half periods) is within 10 % of eq. 28
-    (seen: +3.1 %). In the plane within 0.01 rad: the scene is symmetric about it, but
+    (seen: +2.2 %). In the plane within 0.01 rad: the scene is symmetric about it, but
     round-off breaks the symmetry and the fluid's particle noise, which the transport
     velocity's push stirs, grows it until the axis wobbles out of the plane by about 1e-3
     rad (seen: 5e-4 rad at t = 7.6 s with p_b = 8 rho0 c^2, 3e-12 with rho0 c^2;
@@ -204,13 +204,12 @@ def test_spheroid_turns_in_its_jeffery_orbit(spheroid):
 
 def test_spheroid_half_period_within_4_percent_of_eq_28(spheroid):
     """Resolution 30 (a = 4.5 dx, b = 3 dx), Re_p 0.38, box 40 x 32 x 30 dx. The second half
-    period, after the start transient, within 4 % of eq. 28 (seen with p_b = rho0 c^2: +3.1 %,
-    the first half period +3.2 %; without the transport velocity and with p0 = 0.01 rho0 c^2
-    +4.3 % and +4.8 %; the example's period with today's 8 rho0 c^2: +2.2 %), and the mean
-    rotation (rate fit) within 2 % of gamma_dot/2 (seen 0.992). What is left is the
-    discretised body's strain coefficient (lambda 0.413 at 8 rho0 c^2, 0.429 at rho0 c^2,
-    against eq. 27's 0.385; docs/bodies.md) and the box (half a point); which lattice sites
-    the body takes moves a half period by about 1 point (docs/bodies.md)."""
+    period, after the start transient, within 4 % of eq. 28 (seen: +2.18 %, the first half
+    period +2.17 %; with p_b = rho0 c^2 +3.1 % and +3.2 %), and the mean rotation (rate fit)
+    within 2 % of gamma_dot/2 (seen 0.992). What is left is the discretised body's strain
+    coefficient (lambda 0.410, against eq. 27's 0.385; docs/bodies.md) and the box (a quarter
+    of a point); which lattice sites the body takes moves a half period by about 1 point
+    (docs/bodies.md)."""
     result, _ = spheroid
     error = _second_half_period_error(result)
     assert abs(error) <= 0.04, error
@@ -320,8 +319,9 @@ def _einstein_intrinsic_viscosity(tmp_path, lattice_radius: int) -> tuple[float,
 def test_dilute_spheres_raise_the_viscosity_as_einstein(tmp_path):
     """Einstein's intrinsic viscosity 2.5 from spheres of radius 2 and 3 lattice spacings,
     extrapolated in the resolution: the measured value converges at second order in dx/a
-    (seen: 1.67 at a = 2 dx, 2.16 at 3 dx, 2.30 at 4 dx, not run here), so Richardson's
-    (9 c_3 - 4 c_2)/5 removes the leading error (seen: 2.56; from 3 and 4 dx: 2.49).
+    (seen: 1.51 at a = 2 dx, 2.01 at 3 dx; with p_b = rho0 c^2 and without the transport
+    velocity, 2.30 at 4 dx, not run here), so Richardson's (9 c_3 - 4 c_2)/5 removes the
+    leading error (seen: 2.41; 2.52 with p_b = rho0 c^2).
 
     Tolerance 8 %: the remaining discretisation error (the two extrapolations differ by
     2.5 %), the walls 5 radii from the sphere (they raise its stresslet by O((a/h)^3), about
