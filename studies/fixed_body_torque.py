@@ -124,8 +124,9 @@ def rerun_input(text: str, mu: float | None, name: str) -> str:
     kept = [
         line
         for line in text.splitlines()
-        if not line.startswith((RUN_LINE, "fix             torque_out ", "dump            "))
-        and not line.startswith("dump_modify ")
+        if not line.startswith(
+            (RUN_LINE, "fix             torque_out ", "dump            ", "dump_modify ")
+        )
     ]
     text = "\n".join(kept) + "\n"
     if mu is not None:
@@ -166,13 +167,13 @@ def run_held(
         viscous,
         turn,
     )
-    frames_dump = (
-        f"dump            frames all custom {split_every} ${{out}}/frames.lammpstrj "
-        "id type x y z vx vy vz\ndump_modify     frames format float %.17g\n"
-    )
     run_text = text
     if split_every is not None:
         k = text.index(RUN_LINE)
+        frames_dump = (
+            f"dump            frames all custom {split_every} ${{out}}/frames.lammpstrj "
+            "id type x y z vx vy vz\ndump_modify     frames format float %.17g\n"
+        )
         run_text = text[:k] + frames_dump + text[k:]
     out.mkdir(parents=True, exist_ok=True)
     (out / "input.lmp").write_text(run_text)
@@ -326,7 +327,7 @@ def main(argv: list[str] | None = None) -> int:
     body = base["bodies"][0]
     nominal = float(body.get("phi", 0.0))
     r_e = body["a"] / body["b"]
-    phi0 = sampled_phi(prepare(scene).geometry.bodies[0].positions, nominal, r_e)
+    phi0 = sampled_phi(prepare(scene).geometry.bodies[0].unwrapped, nominal, r_e)
     print(
         f"# the body's particles put its axis at phi = {phi0:.4f} (the scene's phi: {nominal:g}); "
         "the fits use the particles'"

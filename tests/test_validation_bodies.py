@@ -30,6 +30,20 @@ def scene(lx, ly, body, end_time, viscosity=0.1, output_interval=0.02, **extra):
     return scene_from_dict(data)
 
 
+def box_study(tmp_path, example: str, box_scales: list[float]) -> dict:
+    """``lammps-susp study examples/EXAMPLE --box-scales ... --np 2``: study.json's contents."""
+    from lammps_susp.study import study
+
+    return study(
+        EXAMPLES / example,
+        None,
+        tmp_path / "study",
+        box_scales=box_scales,
+        np_per_case=2,
+        progress=False,
+    )
+
+
 def test_sphere_on_the_centre_plane_turns_at_half_the_shear_rate(tmp_path):
     """Sphere radius 4 dx (280 particles) in a 24 x 24 dx box, Re_p = gamma a^2/nu = 0.08:
     after 0.3 s (7 viscous times a^2/nu) omega_y within 3 % of gamma_dot/2 = 1 rad/s.
@@ -53,16 +67,7 @@ def test_sphere_turns_at_half_the_shear_rate_in_an_unbounded_box(tmp_path):
     stresslet, whose images' velocity gradient at the sphere decays as s^-3): within 1 % of
     gamma_dot/2 (seen: -0.21 %; the s^-2 fit +0.27 %). The walls and the periodic images
     slow it in each box (seen: -1.9 %, -1.2 %, -0.7 %). About 6 minutes here."""
-    from lammps_susp.study import study
-
-    result = study(
-        EXAMPLES / "sphere-rotation.toml",
-        None,
-        tmp_path / "study",
-        box_scales=[1.0, 1.25, 1.5],
-        np_per_case=2,
-        progress=False,
-    )
+    result = box_study(tmp_path, "sphere-rotation.toml", [1.0, 1.25, 1.5])
     assert result["error"] == "rotation_rel_error"
     errors = [case["rotation_rel_error"] for case in result["cases"]]
     assert errors[0] < errors[-1] < 0.0, errors  # confinement slows it, less in larger boxes
@@ -236,16 +241,7 @@ def _unbounded_period_error(tmp_path, example: str) -> dict:
     over its half periods in the example's box and in boxes 1.27 and 1.55 times as large
     (same lattice spacing, shear rate, c and pressures), extrapolated to an unbounded box by
     e(s) = e_inf + C s^-3 (docs/bodies.md, "Confinement and periodic images, separated")."""
-    from lammps_susp.study import study
-
-    result = study(
-        EXAMPLES / example,
-        None,
-        tmp_path / "study",
-        box_scales=[1.0, 1.27, 1.55],
-        np_per_case=2,
-        progress=False,
-    )
+    result = box_study(tmp_path, example, [1.0, 1.27, 1.55])
     assert result["error"] == "period_rel_error"
     return result["box_extrapolation"]
 
