@@ -14,7 +14,7 @@ import pandas as pd
 from numpy.typing import ArrayLike
 
 from . import outputs, rawfiles, theory
-from .orientation import rotate
+from .orientation import rotate, rotation_matrix
 from .errors import DamagedOutputError, SuspError
 from .quoting import shown
 
@@ -271,6 +271,26 @@ def aspect_ratio(body: dict) -> float:
     return a / b
 
 
+def sampled_aspect_ratio(body: dict) -> float | None:
+    """r_e of the body as its particles sample it: of the ellipsoid with their volume and
+    second moments (summary.json's ``equivalent_half_axes`` and ``equivalent_axes``), its
+    half-axis nearest the spheroid's symmetry axis over the one across it in the plane of
+    that axis and the flow (x), or over the mean of the other two when the axis starts out of
+    the flow-gradient plane. None for a run that does not record them."""
+    if "equivalent_half_axes" not in body:
+        return None
+    half = np.asarray(body["equivalent_half_axes"], dtype=float)
+    axes = np.asarray(body["equivalent_axes"], dtype=float)
+    symmetry = rotation_matrix(tuple(body["orientation"]))[:, 0]
+    along = int(np.argmax(np.abs(axes @ symmetry)))
+    others = [k for k in range(3) if k != along]
+    if abs(symmetry[1]) < 0.1:  # in the flow-gradient plane: the partner across it there
+        partner = half[min(others, key=lambda k: abs(axes[k, 1]))]
+    else:
+        partner = float(np.mean(half[others]))
+    return float(half[along] / partner)
+
+
 def _body_info(out: str | Path, s: dict, body: int) -> dict:
     """The summary's record of body ``body``; SuspError when the run has none."""
     info = next((b for b in s.get("bodies", []) if b["index"] == body), None)
@@ -312,6 +332,13 @@ class JefferyResult(TypedDict):
     passage_times: list[float]  #: the axis's passages through where it turns fastest [s]
     period_measured: float | None  #: twice the mean half period [s]; None before two passages
     period_rel_error: float | None  #: (measured - analytic)/analytic
+    #: r_e of the body as its particles sample it (sampled_aspect_ratio); None for a run
+    #: that does not record it
+    sampled_aspect_ratio: float | None
+    period_analytic_sampled: float | None  #: eq. 28 for sampled_aspect_ratio [s]
+    #: (measured - period_analytic_sampled)/period_analytic_sampled: the error of the flow
+    #: around the body as sampled, without what the sampling changed of its shape
+    period_rel_error_sampled: float | None
     #: the r_e whose eq. 28 period is the measured one (< 1 for an oblate spheroid); None
     #: without a measured period or for one shorter than a sphere's (4 pi/gamma_dot)
     equivalent_aspect_ratio: float | None
@@ -371,6 +398,8 @@ def jeffery(out: str | Path, body: int = 1) -> JefferyResult:
     times = passages(t, phi, reference)
     half = np.diff(times)
     analytic = float(theory.jeffery_period(r_e, gamma))
+    sampled = sampled_aspect_ratio(info)
+    analytic_sampled = None if sampled is None else float(theory.jeffery_period(sampled, gamma))
     result: JefferyResult = {
         "body": body,
         "aspect_ratio": r_e,
@@ -384,6 +413,9 @@ def jeffery(out: str | Path, body: int = 1) -> JefferyResult:
         "passage_times": times.tolist(),
         "period_measured": None,
         "period_rel_error": None,
+        "sampled_aspect_ratio": sampled,
+        "period_analytic_sampled": analytic_sampled,
+        "period_rel_error_sampled": None,
         "equivalent_aspect_ratio": None,
         "theta_mean": float(traj.theta.mean()),
         "rate_fit": rate_fit(t, phi, gamma, times[0] if len(times) else t[0]),
@@ -392,6 +424,8 @@ def jeffery(out: str | Path, body: int = 1) -> JefferyResult:
         measured = float(2.0 * half.mean())
         result["period_measured"] = measured
         result["period_rel_error"] = (measured - analytic) / analytic
+        if analytic_sampled is not None:
+            result["period_rel_error_sampled"] = (measured - analytic_sampled) / analytic_sampled
         if gamma * measured / (2.0 * np.pi) >= 2.0:
             r_eq = theory.equivalent_aspect_ratio(measured, gamma)
             result["equivalent_aspect_ratio"] = float(r_eq if r_e >= 1.0 else 1.0 / r_eq)

@@ -29,13 +29,16 @@ variation, and the steps and run time. Settings that cannot be stable are refuse
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from . import limits as guard
 from . import numerics
 from .errors import SceneError
 from .plan import Plan
 from .theory import shear_rate
+
+if TYPE_CHECKING:
+    from .geometry import BodyGeometry
 
 #: rate used to estimate run times: measured on a 2-core AMD EPYC (the manual's Performance page)
 ATOM_STEPS_PER_S_PER_RANK = 0.4e6
@@ -176,6 +179,8 @@ def assess(plan: Plan, n_ranks: int = 1, kokkos: str | None = None) -> Report:
             f"{b.shape}, {bg.n_particles} particles, {across:.3g} across "
             f"its thinnest axis, Re_p = gamma_dot a^2/nu = {re_p:.3g}",
         )
+        if b.shape != "points":
+            rep.add(f"body {b.index} sampled", _sampled(bg, dx))
         if across < 3.0 * (1.0 - 1e-9):
             rep.warnings.append(
                 f"{b.label} is {across:.3g} particles across its thinnest axis: "
@@ -335,6 +340,25 @@ def _contact_checks_quiet(plan: Plan, rep: Report) -> None:
             f"the contact energy between {label_a} and {label_b} at their starting gap "
             f"would move them at {v_c:.3g} m/s = {100 * v_c / c:.2g} % of c"
         )
+
+
+def _sampled(bg: BodyGeometry, dx: float) -> str:
+    """What the lattice made of a body: where its centre of mass is against the scene's
+    centre, its volume, and the ellipsoid with its particles' second moments."""
+    import numpy as np
+
+    from .geometry import equivalent_ellipsoid
+
+    b = bg.body
+    shift = (bg.center_of_mass - np.asarray(b.center)) / dx
+    volume = bg.n_particles * dx**3 / (4.0 / 3.0 * np.pi * float(np.prod(b.half_axes))) - 1.0
+    half, _ = equivalent_ellipsoid(bg.unwrapped, dx)
+    return (
+        f"({b.sampling}) centre of mass {', '.join(f'{v:+.2f}' for v in shift)} dx from the "
+        f"scene's centre, volume {100 * volume:+.1f} %, an ellipsoid of half-axes "
+        f"{', '.join(f'{h / dx:.3g}' for h in half)} dx by its second moments "
+        f"(the shape's {', '.join(f'{h / dx:.3g}' for h in sorted(b.half_axes))})"
+    )
 
 
 def require_stable(plan: Plan, report: Report) -> None:

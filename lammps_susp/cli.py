@@ -555,6 +555,12 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
             f"period(s), {result['period_analytic']:.4g} s analytic (eq. 28), error "
             f"{100 * error:+.2f} % -> {out / 'jeffery.json'}"
         )
+        sampled = result["period_rel_error_sampled"]
+        if sampled is not None:
+            print(
+                f"  against eq. 28 for the body as its particles sample it (r_e = "
+                f"{result['sampled_aspect_ratio']:.4g}): {100 * sampled:+.2f} %"
+            )
     fit = result["rate_fit"]
     if fit is not None:
         shape = (

@@ -10,6 +10,7 @@ whole number of lattice spacings.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -31,6 +32,11 @@ MIN_GAP = 1.0
 #: lattice sites (bodies) or candidate sites (fluid removal) handled at once: bounds the
 #: memory of building a large body (about 150 bytes per site at a time)
 CHUNK_SITES = 1 << 19
+#: ``sampling = "moments"`` tries the body's centre at this many positions per axis within a
+#: lattice cell: 2, on a lattice site or midway between two, keeps the mirror symmetries of a
+#: body whose axes lie along the lattice's (finer steps make a sphere lopsided); the shift
+#: from the scene's centre is at most dx/2 per axis
+SAMPLING_STEPS = 2
 
 
 @dataclass(frozen=True, eq=False)
@@ -230,6 +236,7 @@ def _place_populations(
                 density=pop.density,
                 points=pop.points,
                 points_file=pop.points_file,
+                sampling=pop.sampling,
             )
             reach = max(half) + 1.5 * dx
             if 2.0 * reach >= geo.height:
@@ -280,7 +287,7 @@ def body_particles(body: Body, geo: Geometry, source: str) -> BodyGeometry:
         positions = body.points @ rot.T + center
         cutoff = OVERLAP_POINTS * dx
     else:
-        positions = _lattice_sites_inside(body, rot, center, dx)
+        positions = _lattice_sites_inside(body, rot, *lattice_position(body, dx), dx)
         cutoff = OVERLAP_LATTICE * dx
     if len(positions) == 0:
         raise SceneError(
@@ -298,29 +305,116 @@ def body_particles(body: Body, geo: Geometry, source: str) -> BodyGeometry:
     return BodyGeometry(body=body, unwrapped=positions, box=geo.box, overlap_cutoff=cutoff)
 
 
-def _lattice_sites_inside(body: Body, rot: np.ndarray, center: np.ndarray, dx: float) -> np.ndarray:
-    """Lattice sites inside an ellipsoid, in the order of their (i, j, k) indices.
+def shape_second_moment(half_axes: Sequence[float], rot: np.ndarray) -> np.ndarray:
+    """The ellipsoid's second moment of volume about its centre, the integral of r r^T over
+    it [m^5]: V/5 R diag(a^2, b^2, c^2) R^T with V = 4/3 pi a b c."""
+    half = np.asarray(half_axes, dtype=float)
+    volume = 4.0 / 3.0 * np.pi * float(np.prod(half))
+    return volume / 5.0 * (rot * half**2) @ rot.T
 
-    Only the sites in the rotated ellipsoid's bounding box are tried (its half-widths along
-    the lab axes are sqrt(sum_j (R_ij a_j)^2), one site of margin), a few x-layers at a
-    time: the memory stays proportional to a layer, not to the cube of the longest axis."""
-    half = np.asarray(body.half_axes)
-    reach = max(body.half_axes)
-    lo = np.floor((center - reach) / dx - 0.5).astype(int)
-    hi = np.ceil((center + reach) / dx - 0.5).astype(int)
-    width = np.sqrt(((rot * half) ** 2).sum(axis=1))
-    lo = np.maximum(lo, np.floor((center - width) / dx - 0.5).astype(int) - 1)
-    hi = np.minimum(hi, np.ceil((center + width) / dx - 0.5).astype(int) + 1)
+
+def lattice_second_moment(sites: np.ndarray, dx: float) -> np.ndarray:
+    """The second moment of volume of lattice particles about their centroid [m^5], each
+    particle a cube of side dx (its own moment dx^5/12 on the diagonal)."""
+    d = sites - sites.mean(axis=0)
+    return (d.T @ d + len(d) * dx**2 / 12.0 * np.eye(3)) * dx**3
+
+
+def equivalent_ellipsoid(sites: np.ndarray, dx: float) -> tuple[np.ndarray, np.ndarray]:
+    """The ellipsoid with the particles' volume (n dx^3) and second moment: its half-axes,
+    ascending [m], and the (3, 3) rotation whose columns are their directions."""
+    moment = lattice_second_moment(sites, dx)
+    eigenvalues, vectors = np.linalg.eigh(moment)
+    volume = len(sites) * dx**3
+    return np.sqrt(5.0 * np.maximum(eigenvalues, 0.0) / volume), vectors
+
+
+def sampling_mismatch(sites: np.ndarray, body: Body, dx: float) -> float:
+    """How far lattice particles are from reproducing the shape: with S the shape's second
+    moment and J the particles', the Frobenius norm of S^-1/2 J S^-1/2 - 1. Volume, size,
+    aspect ratios and orientation count in one number, each half-axis by its relative error
+    (a thin axis as much as a long one)."""
+    target = shape_second_moment(body.half_axes, rotation_matrix(body.orientation))
+    values, vectors = np.linalg.eigh(target)
+    root = (vectors / np.sqrt(values)) @ vectors.T  # S^-1/2
+    scaled = root @ lattice_second_moment(sites, dx) @ root
+    return float(np.linalg.norm(scaled - np.eye(3)))
+
+
+def lattice_position(body: Body, dx: float) -> tuple[np.ndarray, np.ndarray]:
+    """Where a lattice body's centre lies in the lattice: the integer site (i, j, k) below it
+    and the fraction of a spacing beyond that site along each axis, in [0, 1) (the centre
+    is at (ijk + fraction + 1/2) dx). ``sampling = "centre"``: the scene's centre;
+    ``"moments"``: the position within the centre's cell, among SAMPLING_STEPS per axis,
+    whose lattice sites best reproduce the shape's second moment
+    (:func:`sampling_mismatch`), and of equally good ones the nearest to the scene's centre
+    (at most dx/2 from it along each axis)."""
+    u = np.asarray(body.center, dtype=float) / dx - 0.5
+    if body.sampling != "moments":
+        cell = np.floor(u)
+        return cell.astype(int), u - cell
+    a, b, c = body.half_axes
+    mismatch = _cell_mismatches((a / dx, b / dx, c / dx), body.orientation)
+    steps = np.arange(SAMPLING_STEPS) / SAMPLING_STEPS
+    fraction = u - np.floor(u)
+    # the shift onto each candidate, in lattice spacings, within [-1/2, 1/2) along each axis
+    per_axis = np.mod(steps[None, :] - fraction[:, None] + 0.5, 1.0) - 0.5
+    shifts = np.stack(np.meshgrid(*per_axis, indexing="ij"), axis=-1).reshape(-1, 3)
+    best = mismatch <= mismatch.min() * (1.0 + 1e-9) + 1e-12
+    choice = int(np.argmin(np.where(best, np.linalg.norm(shifts, axis=1), np.inf)))
+    chosen = np.array(np.unravel_index(choice, (SAMPLING_STEPS,) * 3)) / SAMPLING_STEPS
+    cell = np.round(u + shifts[choice] - chosen).astype(int)
+    return cell, chosen
+
+
+@functools.lru_cache(maxsize=1024)
+def _cell_mismatches(
+    half_axes: tuple[float, float, float], orientation: tuple[float, float, float, float]
+) -> np.ndarray:
+    """sampling_mismatch of the shape (half-axes in lattice spacings) centred at each
+    candidate position within a lattice cell ((i, j, k) / SAMPLING_STEPS beyond a site, in C
+    order), in units of the spacing (the sites' pattern depends only on the centre's place
+    in its cell and on the half-axes in spacings): kept per shape, so that bodies drawn
+    alike are sampled alike."""
+    dx = 1.0
+    probe = Body(0, "ellipsoid", half_axes, (0.0, 0.0, 0.0), orientation)
+    rot = rotation_matrix(orientation)
+    steps = np.arange(SAMPLING_STEPS) / SAMPLING_STEPS
+    offsets = np.stack(np.meshgrid(steps, steps, steps, indexing="ij"), axis=-1).reshape(-1, 3)
+    values = np.full(len(offsets), np.inf)
+    zero = np.zeros(3, dtype=int)
+    for n, offset in enumerate(offsets):
+        sites = _lattice_sites_inside(probe, rot, zero, offset, dx)
+        if len(sites):
+            values[n] = sampling_mismatch(sites, probe, dx)
+    values.flags.writeable = False
+    return values
+
+
+def _lattice_sites_inside(
+    body: Body, rot: np.ndarray, cell: np.ndarray, fraction: np.ndarray, dx: float
+) -> np.ndarray:
+    """Lattice sites inside an ellipsoid centred at (cell + fraction + 1/2) dx, in the order
+    of their (i, j, k) indices. A site on the surface (to 1e-9 of it) is inside.
+
+    The sites' offsets from the centre are taken in lattice units, (ijk - cell) - fraction,
+    so that the same fraction gives the same sites wherever the cell is. Only the sites in
+    the rotated ellipsoid's bounding box are tried (its half-widths along the lab axes are
+    sqrt(sum_j (R_ij a_j)^2), one site of margin), a few x-layers at a time: the memory
+    stays proportional to a layer, not to the cube of the longest axis."""
+    half = np.asarray(body.half_axes) / dx
+    width = np.minimum(np.sqrt(((rot * half) ** 2).sum(axis=1)), half.max())
+    lo = np.floor(fraction - width).astype(int) - 1
+    hi = np.ceil(fraction + width).astype(int) + 1
     ys, zs = np.arange(lo[1], hi[1] + 1), np.arange(lo[2], hi[2] + 1)
     layers = max(1, CHUNK_SITES // max(1, len(ys) * len(zs)))
     parts = []
     for first in range(lo[0], hi[0] + 1, layers):
         xs = np.arange(first, min(first + layers, hi[0] + 1))
         idx = np.stack(np.meshgrid(xs, ys, zs, indexing="ij"), axis=-1).reshape(-1, 3)
-        sites = (idx + 0.5) * dx
-        local = (sites - center) @ rot  # body-frame coordinates
-        parts.append(sites[np.sum((local / half) ** 2, axis=1) <= 1.0])
-    return np.concatenate(parts)
+        local = (idx - fraction) @ rot  # body-frame coordinates, in lattice spacings
+        parts.append(idx[np.sum((local / half) ** 2, axis=1) <= 1.0 + 1e-9])
+    return (np.concatenate(parts) + cell + 0.5) * dx
 
 
 def _check_clearances(bodies: Sequence[BodyGeometry], geo: Geometry, source: str) -> None:
@@ -335,7 +429,7 @@ def _check_clearances(bodies: Sequence[BodyGeometry], geo: Geometry, source: str
         raise SceneError(
             f"{source}: [[bodies]] #{b.body.index}: {b.body.label} {what} {other}: surface gap "
             f"{gap:.4g} m; bodies must start at least one lattice spacing ({need:.4g} m) from "
-            "walls and other bodies"
+            f"walls and other bodies{_moved(b.body, dx)}"
         )
 
     for b in bodies:
@@ -346,6 +440,20 @@ def _check_clearances(bodies: Sequence[BodyGeometry], geo: Geometry, source: str
     for i, a in enumerate(bodies):
         for b in bodies[i + 1 :]:
             refuse_if_close(a, b.body.label, min_distance(a.unwrapped, b.unwrapped, lengths) - dx)
+
+
+def _moved(body: Body, dx: float) -> str:
+    """How far ``sampling = "moments"`` moved a body's centre, for a message ("" if not)."""
+    if body.shape == "points" or body.sampling != "moments":
+        return ""
+    cell, fraction = lattice_position(body, dx)
+    shift = (cell + fraction + 0.5) - np.asarray(body.center) / dx
+    if np.allclose(shift, 0.0, atol=1e-9):
+        return ""
+    return (
+        f' (sampling = "moments" moved its centre by {", ".join(f"{v:+.2g}" for v in shift)}'
+        ' dx to sample its shape; sampling = "centre" keeps the given centre)'
+    )
 
 
 def _min_image(d: np.ndarray, lengths: np.ndarray) -> np.ndarray:

@@ -334,6 +334,11 @@ class BodyRecord(TypedDict):
     volume: float  #: [m^3]
     center_of_mass: list[float]  #: [m]
     extent: float  #: largest distance of a particle from the centre of mass [m]
+    sampling: str | None  #: moments or centre (the scene's); None for a points body
+    #: the ellipsoid with the particles' volume and second moments: its half-axes, ascending
+    #: [m], and their directions (unit vectors, one row each, in the lab frame at the start)
+    equivalent_half_axes: list[float]
+    equivalent_axes: list[list[float]]
 
 
 class KokkosRecord(TypedDict):

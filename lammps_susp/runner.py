@@ -29,6 +29,7 @@ from .errors import (
     SceneError,
     SetupError,
 )
+from .geometry import BodyGeometry, equivalent_ellipsoid
 from .lammps_build import Build, find_build
 from .plan import Plan, prepare
 from .quoting import output_folder_value
@@ -90,27 +91,41 @@ def job_description(plan: Plan) -> outputs.JobDescription:
         "body_force": list(scene.body_force),
         "initial_velocity": scene.initial_velocity,
         "bodies": [
-            {
-                "index": bg.body.index,
-                "shape": bg.body.shape,
-                "half_axes": list(bg.body.half_axes),
-                "center": list(bg.body.center),
-                "orientation": list(bg.body.orientation),
-                "density": bg.body.density or scene.fluid.density,
-                "velocity": list(bg.body.velocity),
-                "points_file": bg.body.points_file,
-                "n_particles": bg.n_particles,
-                "particle_mass": mass,
-                "mass": mass * bg.n_particles,
-                "volume": bg.n_particles / geo.lattice_number_density,
-                "center_of_mass": bg.center_of_mass.tolist(),
-                "extent": bg.extent,
-            }
+            _body_record(bg, mass, scene.fluid.density, geo.lattice_number_density, geo.spacing)
             for bg, mass in zip(geo.bodies, num.body_mass)
         ],
         "contact": None if num.contact is None else dict(num.contact.__dict__),
         "comm_cutoff": num.comm_cutoff,
         "lammps_susp_version": _package_version(),
+    }
+
+
+def _body_record(
+    bg: BodyGeometry, mass: float, fluid_density: float, number_density: float, dx: float
+) -> outputs.BodyRecord:
+    """A body's record in job.json and summary.json: the scene's entry and what the lattice
+    made of it (its particles, their centre of mass, and the ellipsoid with their volume and
+    second moments, each particle's cube counted)."""
+    b = bg.body
+    half, axes = equivalent_ellipsoid(bg.unwrapped, dx)
+    return {
+        "index": b.index,
+        "shape": b.shape,
+        "half_axes": list(b.half_axes),
+        "center": list(b.center),
+        "orientation": list(b.orientation),
+        "density": b.density or fluid_density,
+        "velocity": list(b.velocity),
+        "points_file": b.points_file,
+        "n_particles": bg.n_particles,
+        "particle_mass": mass,
+        "mass": mass * bg.n_particles,
+        "volume": bg.n_particles / number_density,
+        "center_of_mass": bg.center_of_mass.tolist(),
+        "extent": bg.extent,
+        "sampling": b.sampling if b.shape != "points" else None,
+        "equivalent_half_axes": half.tolist(),
+        "equivalent_axes": axes.T.tolist(),
     }
 
 

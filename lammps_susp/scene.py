@@ -127,6 +127,9 @@ class Body:
     points: Any = None  #: points bodies: (n, 3) body-frame coordinates [m], read-only
     points_file: str | None = None
     velocity: Vector = (0.0, 0.0, 0.0)  #: initial velocity of the centre of mass [m/s]
+    #: centre: the lattice sites inside the shape at ``center``; moments: the centre moved
+    #: within its lattice cell to where the sites best reproduce the shape's second moment
+    sampling: str = "centre"
 
     @property
     def label(self) -> str:
@@ -173,6 +176,7 @@ class Population:
     volume_fraction: float | None = None  #: of the fluid gap lx ly H, reached or just passed
     orientation: Quaternion | None = None  #: None: uniformly random
     density: float | None = None
+    sampling: str = "centre"  #: as Body.sampling
     points: Any = None
     points_file: str | None = None
 
@@ -408,6 +412,7 @@ def _body(table: schema.BodyTable, index: int, domain: Domain, source: str) -> B
         points=points,
         points_file=points_file,
         velocity=table.velocity,
+        sampling=table.sampling,
     )
 
 
@@ -428,6 +433,7 @@ def _population(
         density=table.density,
         points=points,
         points_file=points_file,
+        sampling=table.sampling,
     )
 
 

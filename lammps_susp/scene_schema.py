@@ -559,6 +559,15 @@ _DENSITY: dict[str, Any] = dict(
     unit="kg/m^3",
     default_text="the fluid's (neutrally buoyant)",
 )
+_SAMPLING: dict[str, Any] = dict(
+    description="which lattice sites become the body's particles: centre or moments",
+    default="centre",
+    shapes=("sphere", "spheroid", "ellipsoid"),
+    notes="centre: the sites inside the shape at the given centre; moments: the sites inside "
+    "it with its centre moved within its lattice cell (by 0 or half a lattice spacing along "
+    "each axis) to where they best reproduce the shape's second moment of volume",
+    messages={"literal_error": "must be centre or moments"},
+)
 _SIZE_KEYS = ("radius", "a", "b", "c", "file")
 
 
@@ -569,7 +578,7 @@ def _check_shape_keys(table: Table, shape: str) -> None:
     for name in _SIZE_KEYS:
         if shape in meta(fields[name], "_shapes") and name not in given:
             raise _missing_error(name)
-    theirs = [n for n in _SIZE_KEYS if shape not in meta(fields[n], "_shapes")]
+    theirs = [n for n in fields if shape not in meta(fields[n], "_shapes", [shape])]
     for name in sorted(given & set(theirs)):
         raise _unknown_error(name, keys_of(type(table), {"shape": shape}))
 
@@ -601,11 +610,13 @@ def _owners_schema(schema: dict[str, Any], model: type[BaseModel]) -> None:
     cases = []
     for value in values:
         owned = {n: meta(f, entry) for n, f in fields.items() if meta(f, entry)}
+        # an owned key with a default (sampling) is allowed for its owners, not required
+        needed = [n for n, owners in owned.items() if value in owners and fields[n].default is None]
         cases.append(
             {
                 "if": {"properties": {selector: {"const": value}}, "required": [selector]},
                 "then": {
-                    "required": [n for n, owners in owned.items() if value in owners],
+                    "required": needed,
                     "properties": {n: False for n, owners in owned.items() if value not in owners},
                 },
             }
@@ -634,6 +645,7 @@ class BodyTable(Table):
     phi: Number | None = key(default=None, **_PHI)
     quaternion: Quaternion | None = key(default=None, **_QUATERNION)
     density: Dimensional | None = key(default=None, gt=0, **_DENSITY)
+    sampling: Literal["moments", "centre"] = key(**_SAMPLING)
     center: Vector = key(
         "centre of the body [x, y, z] (z from the bottom wall)",
         unit="m",
@@ -732,6 +744,7 @@ class PopulationTable(Table):
     phi: Number | None = key(default=None, **_PHI)
     quaternion: Quaternion | None = key(default=None, **_QUATERNION)
     density: Dimensional | None = key(default=None, gt=0, **_DENSITY)
+    sampling: Literal["moments", "centre"] = key(**_SAMPLING)
     count: Whole | None = key(
         "number of bodies",
         None,
@@ -1156,7 +1169,7 @@ def _rows(model: type[Table]) -> list[tuple[str, str, str, str]]:
         owners = meta(info, "_shapes") or meta(info, "_distributions")
         if info.is_required():
             need = "required"
-        elif owners:
+        elif owners and info.default is None:
             need = "required for " + ", ".join(owners)
         elif meta(info, "_default"):
             need = meta(info, "_default")

@@ -55,6 +55,10 @@ class StudyRow(TypedDict):
     period_measured: float | None  #: [s]
     period_analytic: float | None  #: [s]
     period_rel_error: float | None
+    #: r_e of the body as its particles sample it, and the period's error against eq. 28
+    #: for that r_e (analysis.jeffery); None for runs that do not record the sampled shape
+    sampled_aspect_ratio: float | None
+    period_rel_error_sampled: float | None
     n_half_periods: int | None
     mean_rate_ratio: float | None  #: kappa of the rate fit (analysis.rate_fit)
     strain_coefficient: float | None  #: lambda of the rate fit
@@ -98,6 +102,9 @@ class StudyResult(_StudyResultRequired, total=False):
 
     #: only in a box-size study: None with fewer than two measured cases
     box_extrapolation: BoxExtrapolation | None
+    #: only in a resolution study of a spheroid: the order of period_rel_error_sampled (the
+    #: error against eq. 28 for the body as sampled at each resolution)
+    convergence_order_sampled: float | None
 
 
 #: exponent p of the box-size extrapolation e(s) = e_inf + C s^-p: a force-free body's
@@ -199,6 +206,8 @@ def measure(out: Path) -> StudyRow:
         "period_measured": None,
         "period_analytic": None,
         "period_rel_error": None,
+        "sampled_aspect_ratio": None,
+        "period_rel_error_sampled": None,
         "n_half_periods": None,
         "mean_rate_ratio": None,
         "strain_coefficient": None,
@@ -215,6 +224,8 @@ def measure(out: Path) -> StudyRow:
                 "period_measured": j["period_measured"],
                 "period_analytic": j["period_analytic"],
                 "period_rel_error": j["period_rel_error"],
+                "sampled_aspect_ratio": j["sampled_aspect_ratio"],
+                "period_rel_error_sampled": j["period_rel_error_sampled"],
                 "n_half_periods": j["n_half_periods"],
             }
         )
@@ -372,6 +383,10 @@ def study(
     else:
         order = convergence_order([r["resolution"] for r in rows], [r[key] for r in rows])
         result["convergence_order"] = order
+        if key == "period_rel_error":
+            result["convergence_order_sampled"] = convergence_order(
+                [r["resolution"] for r in rows], [r["period_rel_error_sampled"] for r in rows]
+            )
         figures.plot_study_resolution(out, rows, key, order)
     outputs.write_json(out / "study.json", result)
     return result
@@ -431,4 +446,13 @@ def format_result(result: StudyResult) -> str:
         return "\n".join(lines)
     order = result["convergence_order"]
     lines.append("observed order of convergence: " + ("-" if order is None else f"{order:.2f}"))
+    if "convergence_order_sampled" in result:
+        sampled = [r["period_rel_error_sampled"] for r in result["cases"]]
+        order = result["convergence_order_sampled"]
+        lines.append(
+            "against eq. 28 for the body as sampled: "
+            + ", ".join("-" if e is None else f"{e:.4g}" for e in sampled)
+            + "; observed order "
+            + ("-" if order is None else f"{order:.2f}")
+        )
     return "\n".join(lines)

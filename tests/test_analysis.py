@@ -38,6 +38,28 @@ def test_rate_fit_separates_the_mean_rotation_from_the_shape(tmp_path):
     )
 
 
+def test_the_error_against_the_sampled_shape(tmp_path):
+    # a spheroid of r_e = 2 whose particles make one of r_e = 2.1 (along x at phi = pi/2, its
+    # other half-axes 1.0 along y and 0.98 along z), turning exactly as eq. 27 says for 2.1:
+    # its period is eq. 28's for the sampled r_e (in the flow-gradient plane, over z's
+    # half-axis), and off the shape's by their ratio
+    out = synthetic_run(tmp_path / "run", orbit=(2.1 / 0.98, SHEAR))
+    summary = json.loads((out / outputs.SUMMARY).read_text())
+    summary["bodies"][0].update(
+        orientation=[1.0, 0.0, 0.0, 0.0],
+        equivalent_half_axes=[0.98e-3, 1.0e-3, 2.1e-3],
+        equivalent_axes=[[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]],
+    )
+    (out / outputs.SUMMARY).write_text(json.dumps(summary))
+    result = analysis.jeffery(out)
+    assert result["sampled_aspect_ratio"] == pytest.approx(2.1 / 0.98, rel=1e-12)
+    assert abs(result["period_rel_error_sampled"]) < 1e-3
+    ratio = theory.jeffery_period(2.1 / 0.98, SHEAR) / theory.jeffery_period(R_E, SHEAR)
+    assert result["period_rel_error"] == pytest.approx(ratio - 1, abs=1e-3)
+    # without the record (runs before it): no sampled shape, no error against it
+    assert analysis.jeffery(synthetic_run(tmp_path / "old"))["period_rel_error_sampled"] is None
+
+
 def test_oblate_passages_use_the_fast_angle(tmp_path):
     out = synthetic_run(tmp_path / "run", r_e=0.5, phi0=1.2)
     result = analysis.jeffery(out)

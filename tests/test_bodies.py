@@ -44,12 +44,17 @@ def test_angles_give_the_paper_axis():
 
 
 def test_sphere_particles_fill_its_volume():
-    plan = prepare(scene_from_dict(with_bodies({**SPHERE, "radius": 0.002})))
-    (body,) = plan.geometry.bodies
-    # sites inside a sphere of radius 4 dx: the count approaches the volume 4/3 pi 64
-    assert body.n_particles == pytest.approx(4 / 3 * math.pi * 64, rel=0.05)
-    assert plan.geometry.n_fluid_removed == body.n_particles
-    assert np.allclose(body.center_of_mass, SPHERE["center"], atol=1e-12)
+    # sites inside a sphere of radius 4 dx: the count approaches the volume 4/3 pi 64. At its
+    # given centre (midway between 8 sites) 280 particles, +4.5 %; sampled by its moments the
+    # centre moves onto a site (dx/2 along each axis): 257 particles, -4.1 %
+    for sampling, count, shift in (("centre", 280, 0.0), ("moments", 257, -0.5 * DX)):
+        plan = prepare(
+            scene_from_dict(with_bodies({**SPHERE, "radius": 0.002, "sampling": sampling}))
+        )
+        (body,) = plan.geometry.bodies
+        assert body.n_particles == count == pytest.approx(4 / 3 * math.pi * 64, rel=0.05)
+        assert plan.geometry.n_fluid_removed == body.n_particles
+        np.testing.assert_allclose(body.center_of_mass, np.add(SPHERE["center"], shift), atol=1e-12)
 
 
 def test_body_across_the_periodic_boundary_gets_image_flags():
@@ -190,9 +195,26 @@ def test_bodies_close_to_a_wall_are_refused():
             prepare(scene_from_dict(with_bodies({**SPHERE, "center": [0.004, 0.004, z]})))
 
 
+def test_a_refusal_says_how_far_the_sampling_moved_the_centre():
+    # radius 4 dx at z = 5 dx, midway between two sites: at its centre the lowest particle is
+    # 1 dx from the wall; sampled by its moments it moves by -dx/2 along each axis onto a site,
+    # and its lowest particle onto the first fluid layer
+    body = {**SPHERE, "radius": 0.002, "center": [0.004, 0.004, 0.0025]}
+    prepare(scene_from_dict(with_bodies(body)))
+    with pytest.raises(SceneError) as info:
+        prepare(scene_from_dict(with_bodies({**body, "sampling": "moments"})))
+    message = str(info.value)
+    assert "is too close to the bottom wall" in message
+    assert 'sampling = "moments" moved its centre by -0.5, -0.5, -0.5 dx' in message
+    assert 'sampling = "centre" keeps the given centre' in message
+
+
 def test_bodies_just_far_enough_are_accepted():
     # sphere radius 3 dx: surfaces one lattice spacing apart when centres are 8 dx apart
-    prepare(scene_from_dict(with_bodies(SPHERE, {**SPHERE, "center": [0.006, 0.004, 0.005]})))
+    for sampling in ("centre", "moments"):
+        first = {**SPHERE, "sampling": sampling}
+        second = {**first, "center": [0.006, 0.004, 0.005]}
+        prepare(scene_from_dict(with_bodies(first, second)))
 
 
 @pytest.mark.parametrize(
@@ -260,10 +282,12 @@ def test_bodies_csv_contract(two_bodies):
         a, [math.sin(1) * math.sin(0.3), math.cos(1), math.sin(1) * math.cos(0.3)], atol=1e-12
     )
     assert first.loc[2, "theta"] == pytest.approx(1.0) and first.loc[2, "phi"] == pytest.approx(0.3)
-    # the centre of mass, unwrapped, of the sphere across the periodic boundary
-    np.testing.assert_allclose(
-        first.loc[1, ["x", "y", "z"]].to_numpy(dtype=float), [0.0005, 0.004, 0.005], atol=1e-12
-    )
+    # the centre of mass, unwrapped, of the sphere across the periodic boundary: its
+    # particles' (summary.json), within dx/2 of the scene's centre along each axis (the
+    # particles are sampled with the centre moved within its lattice cell)
+    com = first.loc[1, ["x", "y", "z"]].to_numpy(dtype=float)
+    np.testing.assert_allclose(com, two_bodies.summary["bodies"][0]["center_of_mass"], atol=1e-12)
+    assert np.all(np.abs(com - [0.0005, 0.004, 0.005]) <= 0.5 * DX + 1e-12)
 
 
 def test_summary_reports_each_body(two_bodies):

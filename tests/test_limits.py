@@ -130,7 +130,9 @@ def test_a_lattice_body_is_built_from_its_bounding_box_a_layer_at_a_time():
     local = (body.unwrapped - np.asarray(scene.bodies[0].center)) @ rotation_matrix(
         scene.bodies[0].orientation
     )
-    assert np.all(np.sum((local / np.asarray(scene.bodies[0].half_axes)) ** 2, axis=1) <= 1.0)
+    assert np.all(
+        np.sum((local / np.asarray(scene.bodies[0].half_axes)) ** 2, axis=1) <= 1.0 + 1e-9
+    )
     assert body.n_particles == pytest.approx(limits.estimate(scene).bodies, rel=0.1)
 
 

@@ -253,6 +253,7 @@ def test_a_misspelled_key_of_a_body_is_named_with_the_keys_of_its_shape():
     data["bodies"] = [{"shape": "sphere", "radius": 0.001, "a": 1.0, "center": [0, 0, 0.005]}]
     with pytest.raises(SceneError) as info:
         scene_from_dict(data)
-    assert "unknown key 'a' (allowed: center, density, phi, quaternion, radius, shape" in str(
-        info.value
+    assert (
+        "unknown key 'a' (allowed: center, density, phi, quaternion, radius, sampling, shape"
+        in str(info.value)
     )

@@ -69,6 +69,30 @@ def test_jeffery_columns_of_a_spheroid_run(tmp_path):
     assert abs(row["period_rel_error"]) < 1e-3 and row["period_analytic"] > 0
 
 
+def test_a_spheroid_study_reports_the_error_against_the_sampled_shape():
+    # format_result prints the sampled errors and their order beside the order of the error
+    # against the shape's own eq. 28 (a synthetic result: the order of 0.04, 0.01 is 2)
+    from lammps_susp.study import format_result
+
+    cases = []
+    for res, error, sampled in ((20, 0.05, 0.04), (40, 0.02, 0.01)):
+        row = dict.fromkeys(COLUMNS)
+        row.update(resolution=res, n_particles=10 * res, n_steps=res, wall_time_s=1.0)
+        row.update(period_rel_error=error, period_rel_error_sampled=sampled)
+        cases.append(row)
+    result = {
+        "scene": "s",
+        "error": "period_rel_error",
+        "axis": "resolution",
+        "convergence_order": convergence_order([20, 40], [0.05, 0.02]),
+        "convergence_order_sampled": convergence_order([20, 40], [0.04, 0.01]),
+        "cases": cases,
+    }
+    text = format_result(result)
+    assert "observed order of convergence: 1.32" in text
+    assert "against eq. 28 for the body as sampled: 0.04, 0.01; observed order 2.00" in text
+
+
 def test_bad_resolutions_are_refused(tmp_path):
     path = tmp_path / "scene.toml"
     path.write_text(SCENE)
