@@ -134,10 +134,12 @@ def plot_profile(out: Path, formats: Sequence[str] = ("png",), n_times: int = 6)
 
 
 def plot_jeffery(out: str | Path, body: int = 1, formats: Sequence[str] = ("png",)) -> list[Path]:
-    """phi(t) and dphi/dt against phi over Jeffery's curves (paper, Fig. 7):
+    """phi(t) and dphi/dt against phi over Jeffery's curves (paper, Fig. 7), the rate's also
+    for the r_e of the body as its particles sample it (when the run records it):
     ``jeffery_angle_bodyN`` and ``jeffery_rate_bodyN`` in each of ``formats``."""
     out = Path(out)
-    _, _, gamma, r_e, _, t, phi = analysis.orbit(out, body)
+    _, info, gamma, r_e, _, t, phi = analysis.orbit(out, body)
+    sampled = analysis.sampled_aspect_ratio(info)
 
     def save(draw: Callable[[Axes], None], xlabel: str, ylabel: str, name: str) -> list[Path]:
         with style.applied():
@@ -161,6 +163,13 @@ def plot_jeffery(out: str | Path, body: int = 1, formats: Sequence[str] = ("png"
         ax.plot(np.mod(phi, np.pi), analysis.rotation_rate(t, phi), "o", ms=2.5, label="simulation")
         grid = np.linspace(0.0, np.pi, 200)
         ax.plot(grid, theory.jeffery_rate(grid, r_e, gamma), "k-", label="Jeffery, eq. 27")
+        if sampled is not None:
+            ax.plot(
+                grid,
+                theory.jeffery_rate(grid, sampled, gamma),
+                "k:",
+                label=f"eq. 27, $r_e$ = {sampled:.3g} (as sampled)",
+            )
 
     return [
         *save(angle, "t [s]", r"$\varphi$ [rad]", "jeffery_angle"),

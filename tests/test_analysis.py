@@ -56,6 +56,10 @@ def test_the_error_against_the_sampled_shape(tmp_path):
     assert abs(result["period_rel_error_sampled"]) < 1e-3
     ratio = theory.jeffery_period(2.1 / 0.98, SHEAR) / theory.jeffery_period(R_E, SHEAR)
     assert result["period_rel_error"] == pytest.approx(ratio - 1, abs=1e-3)
+    # Fig. 7 draws eq. 27 for the sampled r_e too
+    from lammps_susp import figures
+
+    assert all(p.stat().st_size > 0 for p in figures.plot_jeffery(out))
     # without the record (runs before it): no sampled shape, no error against it
     assert analysis.jeffery(synthetic_run(tmp_path / "old"))["period_rel_error_sampled"] is None
 
