@@ -8,6 +8,9 @@ variation, and the steps and run time. Settings that cannot be stable are refuse
 * Mach >= 1: refused, the weakly compressible model cannot represent it;
 * Mach > 0.3: warned, density then varies by ~10 % or more (Ma^2), far from incompressible;
 * expected density variation > 3 %: warned (the sound speed is chosen for 1 %);
+* the transport velocity's shift number ``p_b dt^2/(rho0 h^2)`` above the largest measured
+  stable (``numerics.TRANSPORT_SHIFT_STABLE``): warned, larger ones made the fluid unstable
+  within 100 steps;
 * body thinner than 3 particles along its thinnest axis: warned, its hydrodynamic shape is
   poorly resolved (2 are refused by the scene); periods of spheroids with 6 particles across
   are several per cent off (the manual's Bodies page);
@@ -146,6 +149,20 @@ def assess(plan: Plan, n_ranks: int = 1, kokkos: str | None = None) -> Report:
         f"{num.sound_speed:.4g} m/s ({num.sound_speed_reason}), background "
         f"pressure {num.background_pressure:.4g} Pa",
     )
+    shift = numerics.transport_shift(
+        num.transport_pressure, num.dt, num.rest_density, geo.smoothing_length
+    )
+    if num.transport_pressure > 0.0:
+        factor = num.transport_pressure / (num.rest_density * num.sound_speed**2)
+        rep.add(
+            "transport pressure",
+            f"p_b = {num.transport_pressure:.4g} Pa ({factor:.3g} rho0 c^2), shift number "
+            f"p_b dt^2/(rho0 h^2) = {shift:.2g}",
+            "transport_shift",
+            shift,
+        )
+    else:
+        rep.add("transport pressure", "0 (no transport velocity)", "transport_shift", 0.0)
     mach = num.mach
     rep.add("Mach number", f"{mach:.3g} (U = {num.reference_velocity:.4g} m/s)", "mach", mach)
 
@@ -245,6 +262,13 @@ def assess(plan: Plan, n_ranks: int = 1, kokkos: str | None = None) -> Report:
         )
     if delta > 0.03:
         rep.warnings.append(f"expected density variation {100 * delta:.3g} % > 3 %")
+    if shift > numerics.TRANSPORT_SHIFT_STABLE:
+        rep.warnings.append(
+            f"the transport velocity's shift number p_b dt^2/(rho0 h^2) = {shift:.2g} is "
+            f"above {numerics.TRANSPORT_SHIFT_STABLE:g}, the largest measured stable (from "
+            f"{numerics.TRANSPORT_SHIFT_UNSTABLE:g} on the fluid went unstable within 100 "
+            "steps): lower [fluid] transport_pressure or give a smaller [run] dt"
+        )
     head = num.rest_density * abs(g[2]) * geo.height
     if head > num.background_pressure:
         rep.warnings.append(

@@ -19,8 +19,9 @@ measurements behind them are on the manual's Numerics page (docs/numerics.md):
   ``rho0 |g_z| H``, 0 without gravity): the transport velocity keeps the fluid's particles
   evenly spread next to the bodies, where the background pressure in the momentum equation
   slowed their rotation; the stronger it is, the closer spheroids turn to Jeffery's rate, up
-  to where its shift per step makes the fluid unstable (32 rho0 c^2 at the acoustic time
-  step; the manual's Bodies page);
+  to where its shift per step makes the fluid unstable: the shift number ``p_b dt^2/(rho0
+  h^2)`` is 0.32 at the acoustic time step, 0.62 was stable and 0.85 not (the manual's Bodies
+  page; ``lammps-susp check`` prints it and warns above 0.62);
 * otherwise no transport velocity and ``p0 = 0.05 rho0 c^2``: five times the pressure
   fluctuation ``delta rho0 c^2``, so pressure stays positive, and at least the hydrostatic
   head. In single-phase flow p0 changes nothing measurable;
@@ -63,6 +64,12 @@ CONTACT_RANGE = 0.5  #: default 1/tau in lattice spacings
 CONTACT_CUTOFF = 5.0  #: the contact force is cut off at s = CONTACT_CUTOFF / tau
 BACKGROUND_PRESSURE_FACTOR = 0.05  #: p0 = factor * rho0 c^2 (or the head)
 TRANSPORT_PRESSURE_FACTOR = 8.0  #: p_b = factor * rho0 c^2 in scenes with bodies
+#: the largest shift number p_b dt^2/(rho0 h^2) of the transport velocity measured stable
+#: (10 s of flow), and the smallest measured unstable (within 100 steps); 0.70 was marginal
+#: (the manual's Bodies page, "The transport velocity's strength"). The default p_b gives
+#: 0.32 at the acoustic time step, less at a shorter one
+TRANSPORT_SHIFT_STABLE = 0.62
+TRANSPORT_SHIFT_UNSTABLE = 0.85
 DT_SAFETY = 0.8  #: dt = DT_SAFETY * eq. 26 limit
 DEFAULT_OUTPUTS = 20  #: outputs per run when output_interval is not given
 DEFAULT_RESTARTS = 20  #: restart files per run when restart_interval is not given
@@ -251,6 +258,15 @@ def transport_pressure(scene: Scene, c: float) -> float:
         return given
     with_bodies = bool(scene.bodies or scene.populations)
     return TRANSPORT_PRESSURE_FACTOR * scene.fluid.density * c * c if with_bodies else 0.0
+
+
+def transport_shift(p_b: float, dt: float, rest_density: float, h: float) -> float:
+    """The transport velocity's shift number ``p_b dt^2 / (rho0 h^2)``: the push of p_b moves a
+    particle by ``dt^2/2 (p_b/rho0)`` times the kernel sum's gradient in a step, so this is
+    the step's displacement in smoothing lengths per unit of the particles' disorder. Its
+    size decides stability (the push overshoots as an explicit relaxation with too large a
+    gain), p_b dt alone does not."""
+    return p_b * dt * dt / (rest_density * h * h)
 
 
 def background_pressure(scene: Scene, c: float, p_b: float) -> float:

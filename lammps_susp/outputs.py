@@ -375,7 +375,9 @@ class JobDescription(TypedDict):
     viscosity: float
     sound_speed: float
     sound_speed_reason: str
-    background_pressure: float
+    background_pressure: float  #: p0 [Pa]
+    transport_pressure: float  #: p_b of the transport velocity [Pa]; 0: off
+    transport_shift: float  #: its shift number p_b dt^2/(rho0 h^2) (numerics.transport_shift)
     reference_velocity: float
     mach: float
     dt_limits: dict[str, float]

@@ -296,6 +296,11 @@ def test_summary_reports_each_body(two_bodies):
     assert s["n_particles"]["bodies"] == sum(counts) and all(c > 20 for c in counts)
     assert s["n_particles"]["total"] == (s["n_particles"]["fluid"] + 2 * 1024 + sum(counts))
     assert s["contact"]["reason"] == "Stokes drag"
+    # the transport velocity of a scene with bodies: p_b = 8 rho0 c^2 and its shift number
+    assert s["transport_pressure"] == pytest.approx(8.0 * s["rest_density"] * s["sound_speed"] ** 2)
+    h = s["support"] / 2.0
+    shift = s["transport_pressure"] * s["dt"] ** 2 / (s["rest_density"] * h * h)
+    assert s["transport_shift"] == pytest.approx(shift, rel=1e-12)
 
 
 def test_dump_has_the_body_of_each_particle(two_bodies):

@@ -82,3 +82,38 @@ def test_a_reader_that_stops_early_gets_no_traceback():
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 1, err
     assert err == ""
+
+
+def test_the_transport_velocitys_shift_number_is_reported_and_a_large_one_warned_about():
+    """The shift number p_b dt^2/(rho0 h^2), h = 1.7 dx: at the default p_b = 8 rho0 c^2
+    and the acoustic step 0.8 x 0.25 h/c it is 8 x 0.2^2 = 0.32 before dt is rounded down to
+    whole output intervals; four times p_b is above the largest measured stable."""
+    import tomllib
+
+    from helpers import EXAMPLES
+    from lammps_susp import numerics
+
+    data = tomllib.loads((EXAMPLES / "jeffery-accuracy-oblate.toml").read_text())
+    plan = prepare(scene_from_dict(data))
+    num = plan.numerics
+    assert num.dt_limited_by.startswith("acoustic")
+    h = 1.7 * plan.geometry.spacing
+    expected = 8.0 * num.sound_speed**2 * num.dt**2 / h**2
+    report = assess(plan)
+    assert report.values["transport_shift"] == pytest.approx(expected, rel=1e-12)
+    assert 0.9 * 0.32 < expected <= 0.32
+    assert "shift number" in dict(report.rows)["transport pressure"]
+    assert not any("shift number" in w for w in report.warnings)
+
+    data["fluid"]["transport_pressure"] = 4 * 8.0 * 1000.0 * 0.075**2
+    report = assess(prepare(scene_from_dict(data)))
+    assert report.values["transport_shift"] == pytest.approx(4 * expected, rel=1e-12)
+    assert 4 * expected > numerics.TRANSPORT_SHIFT_STABLE
+    assert any(
+        f"shift number p_b dt^2/(rho0 h^2) = {4 * expected:.2g} is above" in w
+        for w in report.warnings
+    )
+
+    single_phase = assess(prepare(scene_from_dict(copy.deepcopy(BASE))))
+    assert single_phase.values["transport_shift"] == 0.0
+    assert "no transport velocity" in dict(single_phase.rows)["transport pressure"]

@@ -75,6 +75,8 @@ def test_dump_reads_with_mdanalysis(serial):
     assert np.allclose(density[fluid], 1000.0, rtol=1e-12)
     # and the pressure the background pressure p0 = 0.05 rho0 c^2 = 0.5 Pa (c = 0.1 m/s)
     assert np.allclose(ts.data["pressure"][fluid], 0.5, rtol=1e-10)
+    # a single-phase scene: no transport velocity, and the record says so
+    assert serial.summary["transport_pressure"] == 0.0 == serial.summary["transport_shift"]
 
 
 def test_profile_vs_theory(serial):

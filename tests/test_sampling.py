@@ -3,6 +3,7 @@ the ``sampling`` rule (moments or centre) and what ``check`` and ``analyze`` rep
 
 import copy
 import itertools
+import re
 
 import numpy as np
 import pytest
@@ -159,7 +160,7 @@ def test_check_reports_what_the_lattice_made_of_the_body():
     for sampling in ("centre", "moments"):
         data["bodies"] = [{**PROLATE, "sampling": sampling}]
         text = assess(prepare(scene_from_dict(data, source="s.toml"))).format()
-        assert f"body 1 sampled     ({sampling}) centre of mass" in text
+        assert re.search(rf"^body 1 sampled +\({sampling}\) centre of mass", text, re.M), text
         assert "dx from the scene's centre" in text and "(the shape's 3, 3, 4.5)" in text
 
 
