@@ -282,13 +282,16 @@ def _einstein_intrinsic_viscosity(tmp_path, lattice_radius: int) -> tuple[float,
     H = 10 a high and 10 a x 10 a across (periodic: a square array of spheres), dx = 1 mm,
     nu = 1e-3 m^2/s, shear rate 1 1/s (Re_p = gamma a^2/nu <= 0.009), fluid started with the
     Couette profile. mu_r is the relative viscosity from the wall forces (rheology.csv)
-    divided by that of the same channel without the sphere (which removes the walls' own
-    -0.3 %), both averaged over t = 0.5-0.75 H^2/nu, after the sphere's disturbance has
+    divided by that of the same channel without the sphere and with the same transport
+    velocity (which removes the walls' own -0.13 %; the transport velocity alone raises
+    the channel's mu_r by 2e-4 and 1e-4 at a = 2 and 3 dx, 0.05 and 0.02 of (mu_r - 1)/phi),
+    both averaged over t = 0.5-0.75 H^2/nu, after the sphere's disturbance has
     crossed to the walls ((H/2)^2/nu = 0.25 H^2/nu). phi = N dx^3/(L^2 H) with the N lattice
     particles of the sphere. Returns it and N."""
     h = 10 * lattice_radius * 1e-3
     viscous_time = h * h / 1.0e-3
     values = {}
+    transport_pressure = 0.0  # the sphere's run sets it, before the reference's
     for with_sphere in (True, False):
         data = {
             "scene": {"name": "einstein"},
@@ -301,6 +304,8 @@ def _einstein_intrinsic_viscosity(tmp_path, lattice_radius: int) -> tuple[float,
             data["bodies"] = [
                 {"shape": "sphere", "radius": lattice_radius * 1e-3, "center": [h / 2] * 3}
             ]
+        else:  # the sphere run's transport velocity, which the fluid alone does not get
+            data["fluid"]["transport_pressure"] = transport_pressure
         out = tmp_path / f"a{lattice_radius}-{'sphere' if with_sphere else 'fluid'}"
         result = run(scene_from_dict(data), out, threads=2, progress=False)
         rheology = pd.read_csv(out / "rheology.csv")
@@ -308,6 +313,7 @@ def _einstein_intrinsic_viscosity(tmp_path, lattice_radius: int) -> tuple[float,
         values[with_sphere] = late.relative_viscosity.mean()
         if with_sphere:
             n = result.summary["bodies"][0]["n_particles"]
+            transport_pressure = result.summary["transport_pressure"]
     phi = n * 1e-9 / h**3
     return (values[True] / values[False] - 1.0) / phi, n
 
@@ -315,9 +321,9 @@ def _einstein_intrinsic_viscosity(tmp_path, lattice_radius: int) -> tuple[float,
 def test_dilute_spheres_raise_the_viscosity_as_einstein(tmp_path):
     """Einstein's intrinsic viscosity 2.5 from spheres of radius 2 and 3 lattice spacings,
     extrapolated in the resolution: the measured value converges at second order in dx/a
-    (seen: 1.51 at a = 2 dx, 2.01 at 3 dx; with p_b = rho0 c^2 and without the transport
+    (seen: 1.46 at a = 2 dx, 1.99 at 3 dx; with p_b = rho0 c^2 and without the transport
     velocity, 2.30 at 4 dx, not run here), so Richardson's (9 c_3 - 4 c_2)/5 removes the
-    leading error (seen: 2.41; 2.52 with p_b = rho0 c^2).
+    leading error (seen: 2.42; 2.52 with p_b = rho0 c^2).
 
     Tolerance 8 %: the remaining discretisation error (the two extrapolations differ by
     2.5 %), the walls 5 radii from the sphere (they raise its stresslet by O((a/h)^3), about
