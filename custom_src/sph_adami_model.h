@@ -30,9 +30,8 @@
      F~_ij  = -p_b (1/n_i^2 + 1/n_j^2) dW/dr e_ij,
    which enters only its transport velocity: v~_i = v_i + dt/2 F~_i/m_i, and the atom moves
    with v~_i, i.e. dt^2/2 F~_i/m_i further per step (fix sph/adami/transport). The paper's
-   extra stress rho v (v~ - v) in the momentum equation is left out: v~ - v = dt/2 F~/m
-   is a small fraction of the flow speed, and the flux it carries is small against the
-   viscous one at the low Reynolds numbers of suspensions.
+   extra stress rho v (v~ - v) in the momentum equation is left out (v~ - v = dt/2 F~/m;
+   how large it is next to bodies: the manual's Bodies page).
 
    Every function is inline and, compiled with Kokkos, callable on the device.
 ------------------------------------------------------------------------- */
