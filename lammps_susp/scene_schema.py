@@ -392,7 +392,8 @@ class FluidTable(Table):
         unit="Pa",
         ge=0,
         default_text=f"{DERIVED}: 8 rho0 c^2 with bodies, else 0 (off)",
-        notes="> 0: the fluid moves with the transport velocity of that pressure",
+        notes="> 0: the fluid moves with the transport velocity of that pressure; "
+        "check prints its shift number p_b dt^2/(rho0 h^2) and warns above 0.62",
         reasons={"greater_than_equal": "0: off"},
     )
     initial_velocity: Literal["rest", "couette"] = key(
