@@ -13,7 +13,14 @@ atom:
   largest half-axis, the velocity scale of its disturbance flow);
 * the rms of the disturbance velocity |v - v_couette| near the body, for comparison;
 * the rms of rho |v| |v~ - v| near the body over mu gamma_dot: the extra stress against the
-  viscous stress.
+  viscous stress;
+* the torque about y (the vorticity axis) that the extra stress, were it kept, would put on
+  the body directly: each fluid atom i next to a body atom j pushes it by
+  -(1/n_i^2 + 1/n_j^2) 1/2 A_i . e_ij dW/dr (Adami et al.'s term; A_j = 0 for a solid
+  atom), with the body's orientation phi from its atoms' principal axis. At the end the
+  torques from --fit-from on are fitted as T0 + T2 cos 2phi + T2' sin 2phi: T2 against the
+  strain torque c gamma_dot/2 of the body (fixed_body_torque.py) is the share of lambda that
+  the term would move directly (its effect through the flow it changes is not in it).
 
     python studies/transport_deviation.py                       # the oblate accuracy scene
     python studies/transport_deviation.py examples/jeffery-accuracy-prolate.toml --end-time 2
@@ -40,7 +47,7 @@ sys.path[:0] = [str(HERE.parent), str(HERE.parent / "benchmarks")]
 import couette_speed as cs  # noqa: E402  (machine(): the machine's description)
 from fixed_body_torque import launch, work_folder  # noqa: E402
 
-from lammps_susp import theory  # noqa: E402
+from lammps_susp import kernel, theory  # noqa: E402
 from lammps_susp.plan import prepare  # noqa: E402
 from lammps_susp.render import render_input  # noqa: E402
 from lammps_susp.scene import load_scene, scene_from_dict  # noqa: E402
@@ -82,6 +89,38 @@ def rms(values: np.ndarray) -> float:
     return float(np.sqrt(np.mean(np.square(values))))
 
 
+def extra_stress_torque(
+    fluid: dict[str, np.ndarray], solid: dict[str, np.ndarray], support: float
+) -> tuple[float, float]:
+    """(torque about y on the body's centre of mass, the phi of its symmetry axis) of the extra
+    stress rho v (v~ - v) of the fluid atoms on the body's atoms (arrays x, v, dv (v~ - v),
+    rho, n)."""
+    centre = solid["x"].mean(axis=0)
+    offsets = solid["x"] - centre
+    moment = offsets.T @ offsets
+    values, vectors = np.linalg.eigh(moment)  # ascending
+    # the symmetry axis: the principal axis whose moment stands apart from the other two
+    axis = vectors[:, 2] if values[2] - values[1] > values[1] - values[0] else vectors[:, 0]
+    phi = float(np.arctan2(axis[0], axis[2]))
+    tree = cKDTree(fluid["x"])
+    force = np.zeros_like(solid["x"])
+    for j, neighbours in enumerate(tree.query_ball_point(solid["x"], support)):
+        if not neighbours:
+            continue
+        i = np.asarray(neighbours)
+        d = fluid["x"][i] - solid["x"][j]
+        r = np.linalg.norm(d, axis=1)
+        keep = r > 0.0
+        i, d, r = i[keep], d[keep], r[keep]
+        e = d / r[:, None]
+        rho = fluid["rho"][i]
+        a_dot_e = rho[:, None] * fluid["v"][i] * np.sum(fluid["dv"][i] * e, axis=1)[:, None]
+        weight = (1.0 / fluid["n"][i] ** 2 + 1.0 / solid["n"][j] ** 2) * kernel.dw(r, support)
+        force[j] = -np.sum(0.5 * a_dot_e * weight[:, None], axis=0)
+    torque = float(np.sum(offsets[:, 2] * force[:, 0] - offsets[:, 0] * force[:, 2]))
+    return torque, phi
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("scene", nargs="?", default=str(DEFAULT_SCENE))
@@ -89,6 +128,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--frame-interval", type=float, default=0.5, help="between frames [s]")
     parser.add_argument(
         "--transport-factor", type=float, help="p_b in units of rho0 c^2 (default: the scene's)"
+    )
+    parser.add_argument(
+        "--fit-from", type=float, default=0.5, help="the torque fit's first time [s]"
     )
     parser.add_argument("--np", type=int, default=1, help="MPI ranks")
     parser.add_argument("--keep", help="folder for the run (default: a temporary one)")
@@ -116,8 +158,9 @@ def main(argv: list[str] | None = None) -> int:
     )
     print(
         "time_s rms_dv_all rms_dv_near rms_dv_near_over_gamma_b rms_disturbance_near "
-        "A_over_mu_gamma"
+        "A_over_mu_gamma torque_A_y phi"
     )
+    fits = []
     with work_folder(args.keep, "transport-deviation-") as folder:
         out = Path(folder)
         (out / "input.lmp").write_text(with_transport_force(render_input(plan)))
@@ -133,20 +176,42 @@ def main(argv: list[str] | None = None) -> int:
             x = fluid[:, [col["x"], col["y"], col["z"]]]
             v = fluid[:, [col["vx"], col["vy"], col["vz"]]]
             force = fluid[:, [col[f"f_sph_fields[{k}]"] for k in (4, 5, 6)]]
-            dv = np.linalg.norm(0.5 * num.dt * force / num.mass, axis=1)
+            dv_vector = 0.5 * num.dt * force / num.mass
+            dv = np.linalg.norm(dv_vector, axis=1)
             near = cKDTree(solid[:, [col["x"], col["y"], col["z"]]]).query(x)[0] < (
                 NEAR * geo.spacing
             )
             disturbance = v.copy()
             disturbance[:, 0] -= shear * (x[:, 2] - mid) * np.sign(plan.scene.walls.top[0])
             extra = num.rest_density * np.linalg.norm(v, axis=1) * dv
+            rho = fluid[:, col["density"]]
+            torque, phi = extra_stress_torque(
+                {"x": x, "v": v, "dv": dv_vector, "rho": rho, "n": rho / num.mass},
+                {
+                    "x": solid[:, [col["x"], col["y"], col["z"]]],
+                    "n": solid[:, col["density"]] / num.mass,
+                },
+                geo.support,
+            )
+            t = step * num.dt
+            fits.append((t, torque, phi))
             print(
-                f"{step * num.dt:.4g} {rms(dv):.4g} {rms(dv[near]):.4g} "
+                f"{t:.4g} {rms(dv):.4g} {rms(dv[near]):.4g} "
                 f"{rms(dv[near]) / scale:.4g} "
                 f"{rms(np.linalg.norm(disturbance[near], axis=1)):.4g} "
-                f"{rms(extra[near]) / (num.viscosity * shear):.4g}"
+                f"{rms(extra[near]) / (num.viscosity * shear):.4g} {torque:.4g} {phi:.4f}"
             )
         print(f"# {time.perf_counter() - start:.0f} s, {args.np} rank(s)")
+    late = np.array([row for row in fits if row[0] >= args.fit_from * (1 - 1e-9)])
+    if len(late) >= 3:
+        design = np.column_stack(
+            [np.ones(len(late)), np.cos(2 * late[:, 2]), np.sin(2 * late[:, 2])]
+        )
+        coef = np.linalg.lstsq(design, late[:, 1], rcond=None)[0]
+        print(
+            f"# extra stress's torque on the body from t = {args.fit_from:g} s: T0 "
+            f"{coef[0]:.4g}, T2 {coef[1]:.4g} (cos 2phi), T2' {coef[2]:.4g} (sin 2phi) N m"
+        )
     return 0
 
 
