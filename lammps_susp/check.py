@@ -149,9 +149,7 @@ def assess(plan: Plan, n_ranks: int = 1, kokkos: str | None = None) -> Report:
         f"{num.sound_speed:.4g} m/s ({num.sound_speed_reason}), background "
         f"pressure {num.background_pressure:.4g} Pa",
     )
-    shift = numerics.transport_shift(
-        num.transport_pressure, num.dt, num.rest_density, geo.smoothing_length
-    )
+    shift = num.transport_shift
     if num.transport_pressure > 0.0:
         factor = num.transport_pressure / (num.rest_density * num.sound_speed**2)
         rep.add(

@@ -89,6 +89,8 @@ class Numerics:
     #: p_b of the transport velocity [Pa] (pair keyword transport, fix sph/adami/transport); 0:
     #: off
     transport_pressure: float
+    #: its shift number p_b dt^2/(rho0 h^2) (transport_shift); 0 without it
+    transport_shift: float
     reference_velocity: float  #: U: largest expected flow speed [m/s]
     dt: float  #: time step actually used [s]
     dt_limits: dict[str, float] = field(default_factory=dict)  #: eq. 26 terms [s]
@@ -390,6 +392,7 @@ def choose_numerics(scene: Scene, geometry: Geometry) -> Numerics:
         sound_speed_reason=c_reason,
         background_pressure=p0,
         transport_pressure=p_b,
+        transport_shift=transport_shift(p_b, dt, fluid.density, geometry.smoothing_length),
         reference_velocity=reference_velocity(scene),
         dt=dt,
         dt_limits=limits,

@@ -21,7 +21,6 @@ from typing import IO, TYPE_CHECKING, cast
 from . import environment, driver, outputs
 from .check import Report, assess, require_stable
 from .monitors import monitors
-from .numerics import transport_shift
 from .errors import (
     DamagedOutputError,
     LammpsRunError,
@@ -85,9 +84,7 @@ def job_description(plan: Plan) -> outputs.JobDescription:
         "sound_speed_reason": num.sound_speed_reason,
         "background_pressure": num.background_pressure,
         "transport_pressure": num.transport_pressure,
-        "transport_shift": transport_shift(
-            num.transport_pressure, num.dt, num.rest_density, geo.smoothing_length
-        ),
+        "transport_shift": num.transport_shift,
         "reference_velocity": num.reference_velocity,
         "mach": num.mach,
         "dt_limits": num.dt_limits,
