@@ -35,7 +35,6 @@ import argparse
 import copy
 import sys
 import time
-from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -45,9 +44,10 @@ HERE = Path(__file__).resolve().parent
 sys.path[:0] = [str(HERE.parent), str(HERE.parent / "benchmarks")]
 
 import couette_speed as cs  # noqa: E402  (machine(): the machine's description)
-from fixed_body_torque import launch, work_folder  # noqa: E402
+from fixed_body_torque import launch, sampled_phi, work_folder  # noqa: E402
 
 from lammps_susp import kernel, theory  # noqa: E402
+from lammps_susp.dump import Dump  # noqa: E402
 from lammps_susp.plan import prepare  # noqa: E402
 from lammps_susp.render import render_input  # noqa: E402
 from lammps_susp.scene import load_scene, scene_from_dict  # noqa: E402
@@ -56,6 +56,8 @@ DEFAULT_SCENE = HERE.parent / "examples" / "jeffery-accuracy-oblate.toml"
 NEAR = 2.5  #: "near the body": within this many lattice spacings of a body's atom
 FIELDS = "fix             sph_fields all pair "
 DUMP = "dump            particles all custom "
+#: the dump's columns of F~: the fields' 4th-6th (density, pressure, solid_fraction first)
+TRANSPORT_FORCE = tuple(f"f_sph_fields[{k}]" for k in (4, 5, 6))
 
 
 def with_transport_force(text: str) -> str:
@@ -66,23 +68,12 @@ def with_transport_force(text: str) -> str:
     text = text[:end] + " transport_force 0" + text[end:]
     k = text.index(DUMP)
     end = text.index("\n", k)
-    return text[:end] + " f_sph_fields[4] f_sph_fields[5] f_sph_fields[6]" + text[end:]
+    return text[:end] + " " + " ".join(TRANSPORT_FORCE) + text[end:]
 
 
-def frames(path: Path) -> Iterator[tuple[int, dict[str, int], np.ndarray]]:
-    """(step, column index by name, rows) of each frame of a LAMMPS text dump."""
-    with path.open() as f:
-        while line := f.readline():
-            if not line.startswith("ITEM: TIMESTEP"):
-                continue
-            step = int(f.readline())
-            f.readline()
-            n = int(f.readline())
-            for _ in range(4):
-                f.readline()
-            names = f.readline().split()[2:]
-            rows = np.loadtxt([f.readline() for _ in range(n)], ndmin=2)
-            yield step, {name: i for i, name in enumerate(names)}, rows
+def columns(frame: dict[str, np.ndarray], names: tuple[str, ...], rows: np.ndarray) -> np.ndarray:
+    """The named columns of a dump frame (lammps_susp.dump.Dump.frame) for the chosen rows."""
+    return np.column_stack([frame[name][rows] for name in names])
 
 
 def rms(values: np.ndarray) -> float:
@@ -91,17 +82,10 @@ def rms(values: np.ndarray) -> float:
 
 def extra_stress_torque(
     fluid: dict[str, np.ndarray], solid: dict[str, np.ndarray], support: float
-) -> tuple[float, float]:
-    """(torque about y on the body's centre of mass, the phi of its symmetry axis) of the extra
-    stress rho v (v~ - v) of the fluid atoms on the body's atoms (arrays x, v, dv (v~ - v),
-    rho, n)."""
-    centre = solid["x"].mean(axis=0)
-    offsets = solid["x"] - centre
-    moment = offsets.T @ offsets
-    values, vectors = np.linalg.eigh(moment)  # ascending
-    # the symmetry axis: the principal axis whose moment stands apart from the other two
-    axis = vectors[:, 2] if values[2] - values[1] > values[1] - values[0] else vectors[:, 0]
-    phi = float(np.arctan2(axis[0], axis[2]))
+) -> float:
+    """The torque about y on the body's centre of mass of the extra stress rho v (v~ - v) of
+    the fluid atoms on the body's atoms (arrays x, v, dv (v~ - v), rho, n)."""
+    offsets = solid["x"] - solid["x"].mean(axis=0)
     tree = cKDTree(fluid["x"])
     force = np.zeros_like(solid["x"])
     for j, neighbours in enumerate(tree.query_ball_point(solid["x"], support)):
@@ -117,8 +101,7 @@ def extra_stress_torque(
         a_dot_e = rho[:, None] * fluid["v"][i] * np.sum(fluid["dv"][i] * e, axis=1)[:, None]
         weight = (1.0 / fluid["n"][i] ** 2 + 1.0 / solid["n"][j] ** 2) * kernel.dw(r, support)
         force[j] = -np.sum(0.5 * a_dot_e * weight[:, None], axis=0)
-    torque = float(np.sum(offsets[:, 2] * force[:, 0] - offsets[:, 0] * force[:, 2]))
-    return torque, phi
+    return float(np.sum(offsets[:, 2] * force[:, 0] - offsets[:, 0] * force[:, 2]))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -167,32 +150,30 @@ def main(argv: list[str] | None = None) -> int:
         start = time.perf_counter()
         launch(out, args.np)
         mid = 0.5 * geo.height
-        for step, col, rows in frames(out / "particles.lammpstrj"):
+        dump = Dump(out / "particles.lammpstrj")
+        a, b = geo.bodies[0].body.half_axes[:2]
+        for k, step in enumerate(dump.steps):
             if step == 0:
                 continue
-            kind = rows[:, col["type"]]
-            fluid = rows[kind == 1]
-            solid = rows[kind == 3]
-            x = fluid[:, [col["x"], col["y"], col["z"]]]
-            v = fluid[:, [col["vx"], col["vy"], col["vz"]]]
-            force = fluid[:, [col[f"f_sph_fields[{k}]"] for k in (4, 5, 6)]]
+            frame = dump.frame(k)
+            fluid, solid = frame["type"] == 1, frame["type"] == 3
+            x = columns(frame, ("x", "y", "z"), fluid)
+            v = columns(frame, ("vx", "vy", "vz"), fluid)
+            x_solid = columns(frame, ("x", "y", "z"), solid)
+            force = columns(frame, TRANSPORT_FORCE, fluid)
             dv_vector = 0.5 * num.dt * force / num.mass
             dv = np.linalg.norm(dv_vector, axis=1)
-            near = cKDTree(solid[:, [col["x"], col["y"], col["z"]]]).query(x)[0] < (
-                NEAR * geo.spacing
-            )
+            near = cKDTree(x_solid).query(x)[0] < NEAR * geo.spacing
             disturbance = v.copy()
             disturbance[:, 0] -= shear * (x[:, 2] - mid) * np.sign(plan.scene.walls.top[0])
             extra = num.rest_density * np.linalg.norm(v, axis=1) * dv
-            rho = fluid[:, col["density"]]
-            torque, phi = extra_stress_torque(
+            rho = frame["density"][fluid]
+            torque = extra_stress_torque(
                 {"x": x, "v": v, "dv": dv_vector, "rho": rho, "n": rho / num.mass},
-                {
-                    "x": solid[:, [col["x"], col["y"], col["z"]]],
-                    "n": solid[:, col["density"]] / num.mass,
-                },
+                {"x": x_solid, "n": frame["density"][solid] / num.mass},
                 geo.support,
             )
+            phi = sampled_phi(x_solid, 0.0, a / b)
             t = step * num.dt
             fits.append((t, torque, phi))
             print(
