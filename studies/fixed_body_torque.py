@@ -224,15 +224,19 @@ def last_quarter(t: np.ndarray, torque: np.ndarray) -> tuple[float, float]:
     return float(torque[last].mean()), float(torque[last].std())
 
 
-def fit_orientation(t: np.ndarray, torque: np.ndarray, phi0: float, omega: float) -> np.ndarray:
-    """T = c0 + c1 cos 2phi + c2 sin 2phi fitted after the first 0.5 s, phi = phi0 + omega t;
-    the coefficients and the residual's standard deviation."""
-    keep = t >= 0.5
-    phi = phi0 + omega * t[keep]
+def fit_two_phi(phi: np.ndarray, torque: np.ndarray) -> np.ndarray:
+    """T = c0 + c1 cos 2phi + c2 sin 2phi by least squares: the coefficients and the
+    residual's standard deviation."""
     design = np.column_stack([np.ones_like(phi), np.cos(2 * phi), np.sin(2 * phi)])
-    coef, *_ = np.linalg.lstsq(design, torque[keep], rcond=None)
-    residual = torque[keep] - design @ coef
+    coef, *_ = np.linalg.lstsq(design, torque, rcond=None)
+    residual = torque - design @ coef
     return np.append(coef, residual.std())
+
+
+def fit_orientation(t: np.ndarray, torque: np.ndarray, phi0: float, omega: float) -> np.ndarray:
+    """fit_two_phi after the first 0.5 s, phi = phi0 + omega t."""
+    keep = t >= 0.5
+    return fit_two_phi(phi0 + omega * t[keep], torque[keep])
 
 
 def coef_text(coef: np.ndarray) -> str:

@@ -44,7 +44,7 @@ HERE = Path(__file__).resolve().parent
 sys.path[:0] = [str(HERE.parent), str(HERE.parent / "benchmarks")]
 
 import couette_speed as cs  # noqa: E402  (machine(): the machine's description)
-from fixed_body_torque import launch, sampled_phi, work_folder  # noqa: E402
+from fixed_body_torque import fit_two_phi, launch, sampled_phi, work_folder  # noqa: E402
 
 from lammps_susp import kernel, theory  # noqa: E402
 from lammps_susp.dump import Dump  # noqa: E402
@@ -185,10 +185,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"# {time.perf_counter() - start:.0f} s, {args.np} rank(s)")
     late = np.array([row for row in fits if row[0] >= args.fit_from * (1 - 1e-9)])
     if len(late) >= 3:
-        design = np.column_stack(
-            [np.ones(len(late)), np.cos(2 * late[:, 2]), np.sin(2 * late[:, 2])]
-        )
-        coef = np.linalg.lstsq(design, late[:, 1], rcond=None)[0]
+        coef = fit_two_phi(late[:, 2], late[:, 1])
         print(
             f"# extra stress's torque on the body from t = {args.fit_from:g} s: T0 "
             f"{coef[0]:.4g}, T2 {coef[1]:.4g} (cos 2phi), T2' {coef[2]:.4g} (sin 2phi) N m"
