@@ -521,24 +521,23 @@ void PairSPHAdami::force_range(int iifrom, int iito, double *fr, double *ftr,
 
   // F_ij = -(p_i/n_i^2 + p_j/n_j^2) dW/dr e_ij + (1/n_i^2 + 1/n_j^2) mu (v_i - v_j)/r dW/dr,
   // F_ji = -F_ij; a solid's state carries p*, v*
-  // (viscous central: the viscous term along e_ij, central_viscous_factor)
-  const int central = visc_central;
+  // (viscous central or mixed: 1 - beta of the Morris term and beta of its central form,
+  // central_viscous_factor, along e_ij)
+  const double beta = visc_beta, morris_part = 1.0 - visc_beta;
   auto apply = [&](int i, int j, const AtomState &si, const AtomState &sj, double delx,
                    double dely, double delz, double dwr, double mu, double &fxi, double &fyi,
                    double &fzi) {
     double fx, fy, fz;
     const double dvx = si.v[0] - sj.v[0], dvy = si.v[1] - sj.v[1], dvz = si.v[2] - sj.v[2];
-    if (central) {
+    pair_force(si.pn2, sj.pn2, si.inv_n2, sj.inv_n2, delx, dely, delz, dvx, dvy, dvz, dwr,
+               morris_part * mu, fx, fy, fz);
+    if (beta > 0.0) {
       const double rsq = delx * delx + dely * dely + delz * delz;
-      const double fc = -(si.pn2 + sj.pn2) * dwr +
-          central_viscous_factor(si.inv_n2, sj.inv_n2, delx, dely, delz, dvx, dvy, dvz, rsq,
-                                 dwr, mu);
-      fx = fc * delx;
-      fy = fc * dely;
-      fz = fc * delz;
-    } else {
-      pair_force(si.pn2, sj.pn2, si.inv_n2, sj.inv_n2, delx, dely, delz, dvx, dvy, dvz, dwr, mu,
-                 fx, fy, fz);
+      const double fc = central_viscous_factor(si.inv_n2, sj.inv_n2, delx, dely, delz, dvx, dvy,
+                                               dvz, rsq, dwr, beta * mu);
+      fx += fc * delx;
+      fy += fc * dely;
+      fz += fc * delz;
     }
     fxi += fx;
     fyi += fy;
@@ -603,10 +602,12 @@ void PairSPHAdami::force_range(int iifrom, int iito, double *fr, double *ftr,
     f[i].z += fzi;
   }
 
-  // rigid yes: two atoms of one body, the viscous term with the atoms' own (rigid) velocities
-  // (viscous central: none, central forces inside a body add up to no force and no torque)
+  // rigid yes: two atoms of one body, the Morris part of the viscous term with the atoms' own
+  // (rigid) velocities (its central part: none, central forces inside a body add up to no
+  // force and no torque)
   const auto *_noalias const v = (const dbl3 *) atom->v[0];
-  for (int k = 0; k < (central ? 0 : bodyp.n); k++) {
+  const double mu_couple = morris_part * mu_default;
+  for (int k = 0; k < (morris_part > 0.0 ? bodyp.n : 0); k++) {
     const int i = bodyp.data[k].s, j = bodyp.data[k].f;
     const AtomState &si = st[i], &sj = st[j];
     const double delx = si.x[0] - sj.x[0];
@@ -614,7 +615,7 @@ void PairSPHAdami::force_range(int iifrom, int iito, double *fr, double *ftr,
     const double delz = si.x[2] - sj.x[2];
     const double rsq = delx * delx + dely * dely + delz * delz;
     const double fvisc = body_couple_factor(si.inv_n2, sj.inv_n2,
-                                            kernel_dw_over_r(rsq, inv_r, dwr_norm), mu_default);
+                                            kernel_dw_over_r(rsq, inv_r, dwr_norm), mu_couple);
     const double fx = fvisc * (v[i].x - v[j].x);
     const double fy = fvisc * (v[i].y - v[j].y);
     const double fz = fvisc * (v[i].z - v[j].z);
@@ -728,7 +729,7 @@ void PairSPHAdami::init_style()
 {
   PairSPHAdamiBase::init_style();
   split_build = rows_build = -1;    // types or their kinds may have changed
-  simd = simd_request && cpu_has_avx2() && !visc_central;    // the AVX2 rows: the Morris term
+  simd = simd_request && cpu_has_avx2() && visc_beta == 0.0;    // AVX2 rows: Morris term
   simd_extract = simd;
   neighbor->add_request(this);
 }

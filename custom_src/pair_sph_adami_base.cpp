@@ -35,7 +35,7 @@ static bool is_keyword(const char *s)
 
 PairSPHAdamiBase::PairSPHAdamiBase(LAMMPS *lmp) :
     Pair(lmp), rho0(0.0), soundspeed(0.0), p0(0.0), mu_default(0.0), cut(0.0), tait_b(0.0),
-    kernel(), rigid(0), transport_p(0.0), simd_request(1), visc_central(0), specs(new TypeSpecs), kind(nullptr),
+    kernel(), rigid(0), transport_p(0.0), simd_request(1), visc_beta(0.0), specs(new TypeSpecs), kind(nullptr),
     mu_type(nullptr), mu_ij(nullptr), have_solid(0), uniform_mu(1), mu_uniform(0.0), fraction_on_demand(0),
     fraction_flag(0)
 {
@@ -74,7 +74,7 @@ void PairSPHAdamiBase::settings(int narg, char **arg)
   rigid = 0;
   transport_p = 0.0;
   simd_request = 1;
-  visc_central = 0;
+  visc_beta = 0.0;
   gravity[0] = gravity[1] = gravity[2] = 0.0;
 
   auto number = [&](const char *name, const char *value, bool positive) {
@@ -122,13 +122,21 @@ void PairSPHAdamiBase::settings(int narg, char **arg)
       iarg += 2;
     } else if (strcmp(key, "viscous") == 0) {
       need(1);
-      if (strcmp(arg[iarg + 1], "morris") == 0)
-        visc_central = 0;
-      else if (strcmp(arg[iarg + 1], "central") == 0)
-        visc_central = 1;
-      else
-        error->all(FLERR, "Pair style sph/adami: viscous must be morris or central, got {}",
-                   arg[iarg + 1]);
+      if (strcmp(arg[iarg + 1], "morris") == 0) {
+        visc_beta = 0.0;
+      } else if (strcmp(arg[iarg + 1], "central") == 0) {
+        visc_beta = 1.0;
+      } else if (strcmp(arg[iarg + 1], "mixed") == 0) {
+        need(2);
+        visc_beta = number("viscous mixed", arg[iarg + 2], false);
+        if (!(visc_beta >= 0.0 && visc_beta <= 1.0))
+          error->all(FLERR, "Pair style sph/adami: viscous mixed (the central part beta) must "
+                     "be in [0, 1], got {}", arg[iarg + 2]);
+        iarg += 1;
+      } else {
+        error->all(FLERR, "Pair style sph/adami: viscous must be morris, central or mixed BETA, "
+                   "got {}", arg[iarg + 1]);
+      }
       iarg += 2;
     } else if (strcmp(key, "gravity") == 0) {
       need(3);

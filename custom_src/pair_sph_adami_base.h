@@ -42,7 +42,8 @@ class PairSPHAdamiBase : public Pair {
   int rigid;            // 1: solid atoms with a molecule ID form rigid bodies
   double transport_p;   // background pressure of the transport velocity p_b (0: keyword off)
   int simd_request;     // keyword simd: yes (default) or no (the CPU loops only)
-  int visc_central;     // keyword viscous: 0 morris (default), 1 central
+  double visc_beta;     // keyword viscous: the central part beta of the viscous term,
+                        // (1 - beta) Morris + beta central; 0 morris (default), 1 central
 
   // type tables, filled by allocate() and resolve_types(); the type ranges as given, behind a
   // pointer so that the KOKKOS twin's functor copies stay plain data

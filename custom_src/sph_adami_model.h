@@ -23,7 +23,11 @@
    With "viscous central" the viscous term is the central form 5 (1/n_i^2 + 1/n_j^2) mu
    (e_ij . (v_i - v_j)) e_ij dW/dr / r (central_viscous_factor below), which conserves the
    angular momentum of every pair; the couple inside a body is then not needed (central forces
-   between the atoms of one body add up to no force and no torque) and is left out.
+   between the atoms of one body add up to no force and no torque) and is left out. With
+   "viscous mixed beta" it is 1 - beta times the Morris term (and its couple) plus beta times
+   the central form: the continuum's mu lap v + 2 beta mu grad div v, the Newtonian stress's
+   divergence with the shear viscosity mu and the bulk viscosity (2 beta - 1/3) mu (the
+   Morris term's is -mu/3, the central form's 5/3 mu).
    With "transport p_b" (the transport-velocity formulation, Adami, Hu & Adams, J. Comput.
    Phys. 241 (2013) 292, with the volumes V = 1/n) a fluid atom i also collects the
    background-pressure force of every neighbour j, fluid or solid,

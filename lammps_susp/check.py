@@ -161,6 +161,16 @@ def assess(plan: Plan, n_ranks: int = 1, kokkos: str | None = None) -> Report:
         )
     else:
         rep.add("transport pressure", "0 (no transport velocity)", "transport_shift", 0.0)
+    beta = num.viscous_central_part
+    zeta = (2.0 * beta - 1.0 / 3.0) * num.viscosity
+    rep.add(
+        "viscous term",
+        "the Morris term (bulk viscosity -mu/3)"
+        if beta == 0.0
+        else f"{1.0 - beta:.3g} Morris + {beta:.3g} central (bulk viscosity {zeta:.4g} Pa s)",
+        "viscous_central_part",
+        beta,
+    )
     mach = num.mach
     rep.add("Mach number", f"{mach:.3g} (U = {num.reference_velocity:.4g} m/s)", "mach", mach)
 

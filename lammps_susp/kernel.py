@@ -75,3 +75,39 @@ def central_lattice_moments(
         f = f * weight(r / support)
     n0 = lattice_number_density(spacing, support)
     return float(5.0 * (f * x**2 * z**2).sum() / n0), float(5.0 / 3.0 * (f * x**4).sum() / n0)
+
+
+def mixed_viscous_lattice_factor(spacing: float, support: float, beta: float) -> float:
+    """What the viscous term 1 - beta times the Morris term plus beta times its central form
+    (``viscous mixed beta``) gives on the full sc lattice for a shear along the lattice axes,
+    over the continuum's mu: ``(1 - beta) lattice_laplacian_factor + beta 5 S_xz``
+    (central_lattice_moments). The channel's shear flows are along the lattice axes, so
+    lammps-susp gives the pair style mu over this factor: their viscosity is then mu."""
+    morris = lattice_laplacian_factor(spacing, support)
+    if beta == 0.0:
+        return morris
+    shear, _ = central_lattice_moments(spacing, support)
+    return (1.0 - beta) * morris + beta * shear
+
+
+def viscous_stiffness(spacing: float, support: float, beta: float) -> float:
+    """The largest rate of the viscous term 1 - beta Morris + beta central on the sc lattice
+    over the Morris term's: the largest eigenvalue over wave vectors k and polarisations of
+    its symbol, ``(1 - beta) 2 S(k) I + beta 10 T(k)`` with ``S(k) = sum_j F_j (1 - cos k.x_j)``,
+    ``T(k) = sum_j F_j (1 - cos k.x_j) e_j e_j^T``, ``F = -dW/dr / r`` (k on a grid over the
+    Brillouin zone's octant, its edges included: by the lattice's symmetry that covers it). The
+    time step's viscous limit is this many times shorter than the Morris term's (1 for beta =
+    0; the continuum's longitudinal modes would say 1 + 2 beta)."""
+    offsets = lattice_offsets(spacing, support)
+    r = np.linalg.norm(offsets, axis=1)
+    away = r > 0.0
+    x, r = offsets[away], r[away]
+    f = -dw(r, support) / r
+    e = x / r[:, None]
+    grid = np.linspace(0.0, np.pi / spacing, 17)
+    k = np.stack(np.meshgrid(grid, grid, grid, indexing="ij"), axis=-1).reshape(-1, 3)
+    c = 1.0 - np.cos(k @ x.T)  # (k, j)
+    s = c @ f
+    t = np.einsum("kj,j,ja,jb->kab", c, f, e, e)
+    symbol = (1.0 - beta) * 2.0 * s[:, None, None] * np.eye(3) + beta * 10.0 * t
+    return float(np.linalg.eigvalsh(symbol).max() / (2.0 * s.max()))

@@ -9,6 +9,12 @@ measurements behind them are on the manual's Numerics page (docs/numerics.md):
   full lattice (0.99791 for R = 3.4 dx): the Morris term's lattice sum gives ``f mu lap v``
   where the continuum's kernel moment gives ``mu lap v``, so without it the fluid acts 0.21 %
   less viscous (a Poiseuille flow 0.21 % too fast, a Couette cell's wall stress 0.21 % low);
+* the viscous term: the Morris term alone (``[fluid] bulk_viscosity_ratio = -1/3``, its
+  bulk viscosity); another ratio zeta/mu blends in its central form, beta = (zeta/mu + 1/3)/2
+  of it (pair keyword ``viscous mixed beta``); the pair style's mu is then mu over the
+  blend's factor for a shear along the lattice axes (kernel.mixed_viscous_lattice_factor)
+  and the viscous limit of the time step below is shorter by the blend's largest rate on the
+  lattice over the Morris term's (kernel.viscous_stiffness: 1.49 at beta = 1/3);
 * speed of sound ``c^2 = max(U^2, |g| H, nu U / H) / delta`` with ``delta = 0.01``: density
   varies by about ``delta`` (1 %); ``U`` is the largest expected velocity: the fastest wall
   (or body's start) plus the Poiseuille centre-line speed ``|g_parallel| H^2 / (8 nu)`` of
@@ -48,7 +54,7 @@ from dataclasses import dataclass, field
 
 from .errors import SceneError
 from .geometry import Geometry
-from .kernel import lattice_laplacian_factor
+from .kernel import mixed_viscous_lattice_factor, viscous_stiffness
 from .limits import MAX_STEPS
 from .scene import Scene
 
@@ -83,6 +89,8 @@ class Numerics:
     #: the pair style's mu [Pa s]: mu over the lattice's Laplacian factor (see the module's
     #: docstring)
     pair_viscosity: float
+    #: beta of the viscous term, 1 - beta Morris + beta central (viscous_central_part)
+    viscous_central_part: float
     sound_speed: float  #: c [m/s]
     sound_speed_reason: str  #: which criterion set c ("given" if from the scene)
     background_pressure: float  #: p0 [Pa]
@@ -228,15 +236,27 @@ def _require_ordinary(
     )
 
 
+def viscous_central_part(bulk_viscosity_ratio: float) -> float:
+    """beta of the viscous term 1 - beta times the Morris term plus beta times its central form,
+    for the bulk viscosity zeta = bulk_viscosity_ratio mu: the blend's kernel moments give
+    mu lap v + 2 beta mu grad div v, the divergence of the Newtonian stress with the shear
+    viscosity mu and zeta = (2 beta - 1/3) mu, so beta = (zeta/mu + 1/3)/2 (0 for -1/3, the
+    Morris term; 1 for 5/3, the central form)."""
+    return min(1.0, max(0.0, (bulk_viscosity_ratio + 1.0 / 3.0) / 2.0))
+
+
 def time_step_limits(
-    geometry: Geometry, c: float, rho0: float, mu: float, g: float
+    geometry: Geometry, c: float, rho0: float, mu: float, g: float, beta: float = 0.0
 ) -> dict[str, float]:
-    """The three terms of eq. 26 [s]."""
+    """The three terms of eq. 26 [s]; with a central part beta of the viscous term, its limit
+    divided by the blend's stiffness on the lattice (kernel.viscous_stiffness)."""
     h = geometry.smoothing_length
-    limits = {
-        "acoustic (0.25 h/c)": 0.25 * h / c,
-        "viscous (h^2 rho0/(8 mu))": h * h * rho0 / (8.0 * mu),
-    }
+    limits = {"acoustic (0.25 h/c)": 0.25 * h / c}
+    if beta == 0.0:
+        limits["viscous (h^2 rho0/(8 mu))"] = h * h * rho0 / (8.0 * mu)
+    else:
+        s = viscous_stiffness(geometry.spacing, geometry.support, beta)
+        limits[f"viscous (h^2 rho0/(8 mu s), s = {s:.3g})"] = h * h * rho0 / (8.0 * mu * s)
     if g > 0.0:
         limits["body force (sqrt(h/(16|g|)))"] = math.sqrt(h / (16.0 * g))
     return limits
@@ -316,8 +336,9 @@ def choose_numerics(scene: Scene, geometry: Geometry) -> Numerics:
     )
     body_mass = tuple((b.body.density or fluid.density) / n0 for b in geometry.bodies)
     contact = contact_parameters(scene, geometry) if len(geometry.bodies) >= 2 else None
+    beta = viscous_central_part(fluid.bulk_viscosity_ratio)
     limits = time_step_limits(
-        geometry, c, fluid.density, fluid.viscosity, math.hypot(*scene.body_force)
+        geometry, c, fluid.density, fluid.viscosity, math.hypot(*scene.body_force), beta
     )
     if contact is not None:
         masses = [m * b.n_particles for m, b in zip(body_mass, geometry.bodies)]
@@ -387,7 +408,8 @@ def choose_numerics(scene: Scene, geometry: Geometry) -> Numerics:
         rest_density=fluid.density,
         viscosity=fluid.viscosity,
         pair_viscosity=fluid.viscosity
-        / lattice_laplacian_factor(geometry.spacing, geometry.support),
+        / mixed_viscous_lattice_factor(geometry.spacing, geometry.support, beta),
+        viscous_central_part=beta,
         sound_speed=c,
         sound_speed_reason=c_reason,
         background_pressure=p0,

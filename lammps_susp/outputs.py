@@ -378,6 +378,8 @@ class JobDescription(TypedDict):
     background_pressure: float  #: p0 [Pa]
     transport_pressure: float  #: p_b of the transport velocity [Pa]; 0: off
     transport_shift: float  #: its shift number p_b dt^2/(rho0 h^2) (numerics.transport_shift)
+    #: beta of the viscous term, 1 - beta Morris + beta central (numerics.viscous_central_part)
+    viscous_central_part: float
     reference_velocity: float
     mach: float
     dt_limits: dict[str, float]

@@ -62,6 +62,9 @@ def _sph_args(plan: Plan, solid_types: list[int]) -> str:
     if num.transport_pressure > 0.0:
         # the background pressure of the transport velocity (fix sph/adami/transport)
         args += f" transport {num.transport_pressure!r}"
+    if num.viscous_central_part > 0.0:
+        # a bulk viscosity other than the Morris term's: beta of its central form
+        args += f" viscous mixed {num.viscous_central_part!r}"
     if geo.bodies:
         # torque consistent with the symmetric stress: without it a sphere in shear turns
         # about 1.5x too fast (docs/styles/pair_sph_adami.rst)

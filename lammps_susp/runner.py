@@ -85,6 +85,7 @@ def job_description(plan: Plan) -> outputs.JobDescription:
         "background_pressure": num.background_pressure,
         "transport_pressure": num.transport_pressure,
         "transport_shift": num.transport_shift,
+        "viscous_central_part": num.viscous_central_part,
         "reference_velocity": num.reference_velocity,
         "mach": num.mach,
         "dt_limits": num.dt_limits,

@@ -83,6 +83,9 @@ class Fluid:
     #: background pressure p_b of the transport velocity [Pa] (Adami, Hu & Adams 2013: the
     #: fluid moves with v + dt/2 F~/m, F~ the force of p_b alone); 0: off; None: derived
     transport_pressure: float | None = None
+    #: the viscous term's bulk viscosity over mu, zeta/mu: -1/3 the Morris term alone, up to
+    #: 5/3 its central form alone (numerics.viscous_central_part)
+    bulk_viscosity_ratio: float = -1.0 / 3.0
 
 
 @dataclass(frozen=True)
@@ -303,6 +306,7 @@ def scene_from_dict(data: dict, source: str = "<scene>") -> Scene:
         background_pressure=tables.fluid.background_pressure,
         reynolds=tables.fluid.reynolds,
         transport_pressure=tables.fluid.transport_pressure,
+        bulk_viscosity_ratio=tables.fluid.bulk_viscosity_ratio,
     )
     run = tables.run
     return Scene(

@@ -396,6 +396,20 @@ class FluidTable(Table):
         "check prints its shift number p_b dt^2/(rho0 h^2) and warns above 0.62",
         reasons={"greater_than_equal": "0: off"},
     )
+    bulk_viscosity_ratio: Number = key(
+        "the viscous term's bulk viscosity over the shear viscosity, zeta/mu",
+        -1.0 / 3.0,
+        ge=-1.0 / 3.0,
+        le=5.0 / 3.0,
+        default_text="-1/3: the Morris term alone",
+        notes="the viscous term is 1 - beta times the Morris term plus beta times its central "
+        "form, beta = (zeta/mu + 1/3)/2 (pair keyword viscous mixed beta; 5/3: the central "
+        "form alone); the time step's viscous limit is 1 + 2 beta times shorter",
+        reasons={
+            "greater_than_equal": "-1/3 is the Morris term alone",
+            "less_than_equal": "5/3 is the central form alone",
+        },
+    )
     initial_velocity: Literal["rest", "couette"] = key(
         "rest or couette",
         "rest",

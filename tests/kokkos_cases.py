@@ -70,6 +70,8 @@ def forces(out: Path) -> None:
         "rigid": sph_cases.channel_config(body_radius=2.0, omega=(30.0, -20.0, 50.0)),
         "two_bodies": sph_cases.two_body_config(),
         "transport": sph_cases.channel_config(),
+        "mixed": sph_cases.channel_config(),
+        "mixed_rigid": sph_cases.channel_config(body_radius=2.0, omega=(30.0, -20.0, 50.0)),
     }
     for name, config in configs.items():
         for mode in MODES:
@@ -80,7 +82,8 @@ def forces(out: Path) -> None:
                 fields = _fields(lmp, with_totals=True)
             else:
                 transport = sph_cases.TRANSPORT_P if name == "transport" else None
-                sph_cases.setup_lammps(lmp, config, newton, transport=transport)
+                viscous = "mixed 0.3" if name.startswith("mixed") else None
+                sph_cases.setup_lammps(lmp, config, newton, transport=transport, viscous=viscous)
                 fields = _fields(lmp)
             for key, value in fields.items():
                 arrays[f"{name}/{mode}/{key}"] = value

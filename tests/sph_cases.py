@@ -99,7 +99,7 @@ def pair_style_command(
     viscous: str | None = None,
 ) -> str:
     """``transport``: the transport velocity's background pressure p_b [Pa] (keyword
-    transport), or none; ``viscous``: the keyword viscous (morris or central), or none."""
+    transport), or none; ``viscous``: the keyword viscous (morris, central or mixed BETA), or none."""
     p = PARAMS
     g = " ".join(repr(x) for x in p["gravity"])
     return (
@@ -248,7 +248,8 @@ def reference_fields(config, transport: float | None = None, viscous: str = "mor
     ``transport`` (p_b) also the transport velocity's background-pressure force of the fluid
     atoms, F~_i = -p_b sum_j (1/n_i^2 + 1/n_j^2) dW/dr e_ij over all neighbours j (zero for
     solid atoms). ``viscous="central"``: the viscous term 5 (1/n_i^2 + 1/n_j^2) mu_ij dW/dr /
-    r (e_ij . v_ij) e_ij and no couple between the atoms of a body."""
+    r (e_ij . v_ij) e_ij and no couple between the atoms of a body; ``"mixed BETA"``: 1 - BETA
+    times the Morris term and its couple plus BETA times the central form."""
     p = PARAMS
     x, v, types = config["x"], config["v"], config["type"]
     box = config["box"]
@@ -301,17 +302,21 @@ def reference_fields(config, transport: float | None = None, viscous: str = "mor
     fv = (inv_n2[:, None] + inv_n2[None, :]) * mu_ij
     e = d / safe_r[..., None]
     dV = V[:, None, :] - V[None, :, :]
-    if viscous == "central":
-        F = np.einsum("ij,ijk->ik", fp * dW, e) + np.einsum(
-            "ij,ijk->ik", 5.0 * fv * dW / safe_r * np.einsum("ijk,ijk->ij", e, dV), e
+    beta = {"morris": 0.0, "central": 1.0}.get(viscous)
+    if beta is None:
+        beta = float(viscous.removeprefix("mixed "))
+    F = (
+        np.einsum("ij,ijk->ik", fp * dW, e)
+        + np.einsum("ij,ijk->ik", (1.0 - beta) * fv * dW / safe_r, dV)
+        + np.einsum(
+            "ij,ijk->ik", 5.0 * beta * fv * dW / safe_r * np.einsum("ijk,ijk->ij", e, dV), e
         )
-    else:
-        F = np.einsum("ij,ijk->ik", fp * dW, e) + np.einsum("ij,ijk->ik", fv * dW / safe_r, dV)
-    if rigid and viscous != "central":
+    )
+    if rigid and beta < 1.0:
         # viscous couples between atoms of the body, with their own velocities
         same = inside & (r > 0) & in_body[:, None] & in_body[None, :]
         dW_b = np.where(same, dw(safe_r, R), 0.0)
-        fv_b = (inv_n2[:, None] + inv_n2[None, :]) * p["mu"]
+        fv_b = (1.0 - beta) * (inv_n2[:, None] + inv_n2[None, :]) * p["mu"]
         F += np.einsum("ij,ijk->ik", fv_b * dW_b / safe_r, v[:, None, :] - v[None, :, :])
     out = {"f": F, "n": n, "p": P, "solid_fraction": solid_fraction}
     if transport is not None:

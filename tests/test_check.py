@@ -24,6 +24,16 @@ def test_report_of_the_builtin_scene():
     text = run_cli("check").stdout
     for word in ("time step", "Mach number", "Reynolds number", "density variation", "run time"):
         assert word in text
+    assert values["viscous_central_part"] == 0.0
+    assert "the Morris term (bulk viscosity -mu/3)" in text
+
+
+def test_report_names_the_viscous_blend_and_its_bulk_viscosity(tmp_path):
+    data = modified("fluid.bulk_viscosity_ratio", 1.0 / 3.0)
+    rep = assess(prepare(scene_from_dict(data)))
+    assert rep.values["viscous_central_part"] == pytest.approx(1.0 / 3.0)
+    # mu = 0.1 Pa s: zeta = mu/3
+    assert "0.667 Morris + 0.333 central (bulk viscosity 0.03333 Pa s)" in rep.format()
 
 
 def test_supersonic_settings_are_refused_before_the_run(tmp_path):

@@ -64,12 +64,15 @@ def forces(build, tmp_path_factory):
     return dict(np.load(out))
 
 
-@pytest.mark.parametrize("config", ["channel", "rigid", "two_bodies", "transport"])
+@pytest.mark.parametrize(
+    "config", ["channel", "rigid", "two_bodies", "transport", "mixed", "mixed_rigid"]
+)
 @pytest.mark.parametrize("mode", ["kk1", "kk2"])
 def test_kk_styles_give_the_cpu_styles_fields(forces, config, mode):
     """Forces, number densities, pressures (p* of solids), solid fractions; with two bodies
     in contact also the global virial and the repulsion's energy; with the keyword transport
-    also the transport velocity's force."""
+    also the transport velocity's force; mixed: the keyword viscous mixed 0.3 (the CPU
+    style's scalar loops, which test_pair_sph_adami checks against NumPy)."""
     keys = (
         ["f", "n", "p", "solid_fraction"]
         + (["virial", "pe"] if config == "two_bodies" else [])

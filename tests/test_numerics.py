@@ -2,12 +2,14 @@
 
 import math
 
+import numpy as np
 import pytest
 
 from lammps_susp import SceneError, scene_from_dict
-from lammps_susp.kernel import lattice_number_density
+from lammps_susp.kernel import dw, lattice_number_density, lattice_offsets, viscous_stiffness
 from lammps_susp.numerics import BACKGROUND_PRESSURE_FACTOR, DT_SAFETY
 from lammps_susp.plan import prepare
+from lammps_susp.render import render_input
 from helpers import BASE, modified
 
 
@@ -53,6 +55,54 @@ def test_pair_viscosity_is_mu_over_the_lattice_laplacian_factor():
     num = prepare(scene_from_dict(BASE)).numerics
     assert num.viscosity == 0.1
     assert num.pair_viscosity == pytest.approx(0.1 / 0.9979098477759507, rel=1e-12)
+
+
+@pytest.mark.parametrize(
+    "ratio,beta", [(-1.0 / 3.0, 0.0), (0.0, 1.0 / 6.0), (1.0 / 3.0, 1.0 / 3.0), (5.0 / 3.0, 1.0)]
+)
+def test_bulk_viscosity_ratio_sets_the_central_part_its_viscosity_factor_and_step(ratio, beta):
+    """zeta/mu = 2 beta - 1/3; the pair style's mu is mu over (1 - beta) 0.99791 + beta 0.92861
+    (the Morris and the central form's lattice sums for a shear along the axes); the viscous
+    limit of eq. 26 is shorter by the blend's stiffness, the acoustic one unchanged; the input
+    carries the keyword only off the Morris term."""
+    base = prepare(scene_from_dict(BASE))
+    data = modified("fluid.bulk_viscosity_ratio", ratio)
+    plan = prepare(scene_from_dict(data))
+    num = plan.numerics
+    assert num.viscous_central_part == pytest.approx(beta, abs=1e-15)
+    factor = (1.0 - beta) * 0.9979098477759507 + beta * 0.928613762307373
+    assert num.pair_viscosity == pytest.approx(0.1 / factor, rel=1e-12)
+    (visc_key,) = [k for k in num.dt_limits if k.startswith("viscous")]
+    (base_key,) = [k for k in base.numerics.dt_limits if k.startswith("viscous")]
+    stiffness = viscous_stiffness(plan.geometry.spacing, plan.geometry.support, beta)
+    assert num.dt_limits[visc_key] == pytest.approx(
+        base.numerics.dt_limits[base_key] / stiffness, rel=1e-12
+    )
+    assert num.dt_limits["acoustic (0.25 h/c)"] == base.numerics.dt_limits["acoustic (0.25 h/c)"]
+    keyword = f"viscous mixed {beta!r}"
+    assert (keyword in render_input(plan)) == (beta > 0.0)
+
+
+def test_viscous_stiffness_is_the_blends_largest_rate_on_the_lattice():
+    """1 for the Morris term; above 1 and below the continuum's longitudinal 1 + 2 beta for a
+    blend, growing with beta; the grid of 17 wave numbers per axis gives the largest rate of
+    a grid of 33 to 1e-3."""
+    dx, support = 1.0, 3.4
+    assert viscous_stiffness(dx, support, 0.0) == pytest.approx(1.0, rel=1e-12)
+    values = [viscous_stiffness(dx, support, b) for b in (1.0 / 6.0, 1.0 / 3.0, 0.5, 1.0)]
+    assert values == sorted(values)
+    for b, s in zip((1.0 / 6.0, 1.0 / 3.0, 0.5, 1.0), values):
+        assert 1.0 < s < 1.0 + 2.0 * b
+    offsets = lattice_offsets(dx, support)
+    r = np.linalg.norm(offsets, axis=1)
+    x, r = offsets[r > 0], r[r > 0]
+    f, e = -dw(r, support) / r, x / r[:, None]
+    grid = np.linspace(0.0, np.pi, 33)
+    k = np.stack(np.meshgrid(grid, grid, grid, indexing="ij"), axis=-1).reshape(-1, 3)
+    c = 1.0 - np.cos(k @ x.T)
+    morris = 2.0 * (c @ f).max()
+    central = np.linalg.eigvalsh(10.0 * np.einsum("kj,j,ja,jb->kab", c, f, e, e)).max()
+    assert values[-1] == pytest.approx(central / morris, rel=1e-3)
 
 
 def test_speed_of_sound_from_the_body_force():

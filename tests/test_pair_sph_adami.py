@@ -84,6 +84,27 @@ def test_central_viscous_form_matches_its_formula_and_conserves_angular_momentum
     assert np.abs(np.cross(arm, morris).sum(axis=0)).max() > 1e-4 * scale
 
 
+@pytest.mark.parametrize("rigid", [False, True], ids=["walls", "rigid-body"])
+def test_mixed_viscous_form_is_the_blend_of_morris_and_central(new_lammps, rigid):
+    """viscous mixed 0.3: the forces as the NumPy evaluation of 0.7 times the Morris term (and
+    its couple inside a body) plus 0.3 times the central form gives them, and, the force being
+    linear in beta at a fixed state, 0.7 times the Morris run's forces plus 0.3 times the
+    central run's. The pressure's share is the same in all three: the blend's forces differ
+    from both ends', so neither end passes for it."""
+    config = sph_cases.channel_config(omega=(0.0, 3.0, 1.0) if rigid else None)
+    reference = sph_cases.reference_fields(config, viscous="mixed 0.3")
+
+    def forces(viscous):
+        lmp = new_lammps()
+        sph_cases.setup_lammps(lmp, config, viscous=viscous)
+        return sph_cases.lammps_fields(lmp)["f"]
+
+    mixed, morris, central = forces("mixed 0.3"), forces("morris"), forces("central")
+    assert _rel(mixed, reference["f"]) < 1e-10
+    assert _rel(mixed, 0.7 * morris + 0.3 * central) < 1e-10
+    assert min(_rel(mixed, morris), _rel(mixed, central)) > 1e-4
+
+
 def test_solid_fraction_marks_the_inside_of_solids(new_lammps, config):
     """1 deep inside a wall, about 1/2 at a wall's surface, below 1/2 in the fluid."""
     fields = _compute(new_lammps, config)
@@ -343,7 +364,15 @@ BAD_ARGS = [
     ),
     (
         "fluid 1 solid 2 rho0 1000 c 0.1 mu 0.1 cutoff 0.0034 viscous symmetric",
-        "viscous must be morris or central, got symmetric",
+        "viscous must be morris, central or mixed BETA, got symmetric",
+    ),
+    (
+        "fluid 1 solid 2 rho0 1000 c 0.1 mu 0.1 cutoff 0.0034 viscous mixed 1.5",
+        "viscous mixed (the central part beta) must be in [0, 1], got 1.5",
+    ),
+    (
+        "fluid 1 solid 2 rho0 1000 c 0.1 mu 0.1 cutoff 0.0034 viscous mixed",
+        "keyword viscous needs 2 value(s)",
     ),
 ]
 

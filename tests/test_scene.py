@@ -77,6 +77,12 @@ BAD = [
     ("fluid.sound_speed", 0.0, "[fluid] sound_speed = 0.0: must be positive"),
     ("fluid.background_pressure", -1.0, "[fluid] background_pressure = -1.0: must be >= 0"),
     ("fluid.transport_pressure", -1.0, "[fluid] transport_pressure = -1.0: must be >= 0"),
+    (
+        "fluid.bulk_viscosity_ratio",
+        2.0,
+        "[fluid] bulk_viscosity_ratio = 2.0: must be at most 1.6666666666666667 (5/3 is the "
+        "central form alone)",
+    ),
     ("walls.top", [0.01, 0.0, 0.0], "give either speed or top/bottom"),
     ("body_force.acceleration", [1.0, 0.0], "must be a list of three numbers"),
     ("fluids.density", 1.0, "unknown table [fluids]"),

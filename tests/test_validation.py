@@ -42,11 +42,24 @@ BACKENDS = [
 ]
 
 
+#: the example with the viscous term's bulk viscosity zeta = mu/3 (a third of it the central
+#: form: [fluid] bulk_viscosity_ratio), on the CPU styles
+BULK = "cpu, zeta = mu/3"
+
+
 def _run(example: str, backend: str, tmp_path_factory):
     kokkos = _KOKKOS[0].folder if backend == "kokkos" else False
-    return run(
-        EXAMPLES / example, tmp_path_factory.mktemp(backend) / "out", progress=False, kokkos=kokkos
-    )
+    folder = tmp_path_factory.mktemp("kokkos" if backend == "kokkos" else "cpu")
+    scene = EXAMPLES / example
+    if backend == BULK:
+        text = scene.read_text(encoding="utf-8")
+        assert "\n[fluid]\n" in text
+        scene = folder / example
+        scene.write_text(
+            text.replace("\n[fluid]\n", "\n[fluid]\nbulk_viscosity_ratio = 0.3333333333333333\n"),
+            encoding="utf-8",
+        )
+    return run(scene, folder / "out", progress=False, kokkos=kokkos)
 
 
 @pytest.fixture(scope="module", params=BACKENDS)
@@ -57,6 +70,16 @@ def couette(request, tmp_path_factory):
 @pytest.fixture(scope="module", params=BACKENDS)
 def poiseuille(request, tmp_path_factory):
     return _run("poiseuille-startup.toml", request.param, tmp_path_factory)
+
+
+@pytest.fixture(scope="module")
+def couette_bulk(tmp_path_factory):
+    return _run("couette-startup.toml", BULK, tmp_path_factory)
+
+
+@pytest.fixture(scope="module")
+def poiseuille_bulk(tmp_path_factory):
+    return _run("poiseuille-startup.toml", BULK, tmp_path_factory)
 
 
 def test_couette_startup_against_series(couette):
@@ -118,3 +141,31 @@ def test_single_phase_relative_viscosity_is_one(couette):
     np.testing.assert_allclose(steady.shear_stress_top, steady.shear_stress_bottom, rtol=1e-3)
     # the stress itself: mu gamma_dot = 0.1 Pa s * 2 1/s
     np.testing.assert_allclose(steady.shear_stress_top, 0.2, rtol=0.003)
+
+
+def test_couette_with_the_bulk_viscosity_against_series(couette_bulk):
+    """[fluid] bulk_viscosity_ratio = 1/3 (a third of the viscous term the central form): the
+    start-up and the steady profile within the same 0.5 % of U as the Morris term."""
+    test_couette_startup_against_series(couette_bulk)
+    test_couette_steady_profile(couette_bulk)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="with a third of the viscous term the central form the wall stress is 1.4 % high "
+    "at 0.8 s and 0.2 % at 1 s (docs/validation.md): its part of the viscosity depends on the "
+    "particles' arrangement, which the shear deforms",
+)
+def test_single_phase_relative_viscosity_with_the_bulk_viscosity_is_one(couette_bulk):
+    """The same 0.3 % as the Morris term's, from 0.8 s."""
+    test_single_phase_relative_viscosity_is_one(couette_bulk)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="with a third of the viscous term the central form the centre line is 0.6 % slow "
+    "from 0.5 s (docs/validation.md)",
+)
+def test_poiseuille_startup_centreline_with_the_bulk_viscosity(poiseuille_bulk):
+    """The same 0.5 % of u_max as the Morris term's, 5 times."""
+    test_poiseuille_startup_centreline(poiseuille_bulk)

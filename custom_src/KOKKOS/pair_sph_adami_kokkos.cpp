@@ -54,9 +54,6 @@ template <class DeviceType> PairSPHAdamiKokkos<DeviceType>::~PairSPHAdamiKokkos(
 template <class DeviceType> void PairSPHAdamiKokkos<DeviceType>::init_style()
 {
   PairSPHAdamiBase::init_style();
-  if (visc_central)
-    error->all(FLERR, "Pair style sph/adami/kk: viscous central is available in the CPU styles "
-               "(sph/adami, sph/adami/omp) only; use viscous morris");
   if (atom->rmass_flag == 0) {
     atomKK->k_mass.modify_host();
     atomKK->k_mass.template sync<DeviceType>();
@@ -346,16 +343,26 @@ KOKKOS_INLINE_FUNCTION void PairSPHAdamiKokkos<DeviceType>::operator()(
     const double dwr = kernel_dw_over_r(rsq, kernel.inv_cut, kernel.dwr_norm);
     if (!solid_i || d_kind(jtype) == FLUID) {
       const double mu = UNIFORM_MU ? mu_uniform : d_mu(itype, jtype);
-      pair_force(pn2_i, d_pn2(j), inv_n2_i, d_inv_n2(j), delx, dely, delz, vxi - d_vel(j, 0),
-                 vyi - d_vel(j, 1), vzi - d_vel(j, 2), dwr, mu, fx, fy, fz);
+      const double dvx = vxi - d_vel(j, 0), dvy = vyi - d_vel(j, 1), dvz = vzi - d_vel(j, 2);
+      pair_force(pn2_i, d_pn2(j), inv_n2_i, d_inv_n2(j), delx, dely, delz, dvx, dvy, dvz, dwr,
+                 (1.0 - visc_beta) * mu, fx, fy, fz);
+      if (visc_beta > 0.0) {    // viscous central or mixed: beta of the central form
+        const double fc = central_viscous_factor(inv_n2_i, d_inv_n2(j), delx, dely, delz, dvx,
+                                                 dvy, dvz, rsq, dwr, visc_beta * mu);
+        fx += fc * delx;
+        fy += fc * dely;
+        fz += fc * delz;
+      }
       if (transport_on && !solid_i) {
         const double t = transport_factor(inv_n2_i, d_inv_n2(j), dwr, transport_p);
         txi += t * delx;
         tyi += t * dely;
         tzi += t * delz;
       }
-    } else if (imol != 0 && molecule(j) == imol) {
-      const double fvisc = body_couple_factor(inv_n2_i, d_inv_n2(j), dwr, mu_default);
+    } else if (imol != 0 && molecule(j) == imol && visc_beta < 1.0) {
+      // the Morris part's couple (the central part's forces inside a body cancel)
+      const double fvisc =
+          body_couple_factor(inv_n2_i, d_inv_n2(j), dwr, (1.0 - visc_beta) * mu_default);
       fx = fvisc * (v(i, 0) - v(j, 0));
       fy = fvisc * (v(i, 1) - v(j, 1));
       fz = fvisc * (v(i, 2) - v(j, 2));
