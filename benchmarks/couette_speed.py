@@ -17,6 +17,7 @@ Our scene is rendered by lammps-susp itself (walls of 4 layers, the built-in has
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import os
 import platform
 import re
@@ -119,8 +120,11 @@ def builtin(ranks: int, size: int, steps: int, workdir: Path, threads: int = 0) 
     )
 
 
-def couette_scene(size: int, steps: int, skin: float | None = None) -> str:
-    """Our Couette input with the built-in's dimensionless numbers (see the module doc)."""
+def couette_scene(
+    size: int, steps: int, skin: float | None = None, bulk_viscosity_ratio: float | None = None
+) -> str:
+    """Our Couette input with the built-in's dimensionless numbers (see the module doc);
+    ``bulk_viscosity_ratio``: the scene key [fluid] bulk_viscosity_ratio (the viscous form)."""
     dx, dt, c = 1.0e-3, 1.0e-4, 1.0
     u = 0.05 * c  # U/c = 0.05, U dt/dx = 0.005 as in in.couette-builtin
     height = size * dx
@@ -139,6 +143,10 @@ def couette_scene(size: int, steps: int, skin: float | None = None) -> str:
             "run": {"end_time": steps * dt, "dt": dt, "output_interval": steps * dt},
         }
     )
+    if bulk_viscosity_ratio is not None:
+        scene = dataclasses.replace(
+            scene, fluid=dataclasses.replace(scene.fluid, bulk_viscosity_ratio=bulk_viscosity_ratio)
+        )
     text = render_input(prepare(scene))
     if skin is not None:
         text = re.sub(

@@ -1,6 +1,7 @@
 """Benchmark suite of lammps-susp: every speed and memory figure of the manual, in one invocation.
 
-    python benchmarks/suite.py              # about 7 minutes on a 2-core machine
+    python benchmarks/suite.py              # parts 1-3 about 7 minutes on a 2-core machine, part 4 about 1.5
+    python benchmarks/suite.py --parts 4    # only the parts named
     python benchmarks/suite.py --quick      # smaller sizes and fewer steps, a smoke test
 
 1. Speed against LAMMPS's built-in sph/taitwater/morris on the same Couette scene and cores
@@ -16,6 +17,10 @@
 3. The paper's four-sphere suspension (Table 2, examples/suspension-4-spheres.toml) at a
    reduced resolution with 0, 1 and 4 bodies: cost per atom-step and the shares of pair,
    neighbour, communication and fix (rigid-body) time in LAMMPS's timing breakdown.
+4. The viscous term's forms on the Couette scene of part 1 (1 rank, the same time step):
+   the Morris term on the AVX2 rows and on the scalar ones (simd no), and with a bulk
+   viscosity ([fluid] bulk_viscosity_ratio 1/3 and 5/3: a third and all of it the central
+   form, scalar rows only).
 
 All figures are LAMMPS's own "Loop time" (setup excluded); the machine is printed first.
 The latest results are on the manual's Performance page (docs/performance.md): update it
@@ -26,6 +31,7 @@ from __future__ import annotations
 
 import argparse
 import copy
+import re
 import statistics
 import sys
 import tempfile
@@ -219,6 +225,35 @@ def part_bodies(work: Path, resolution: int, steps: int) -> None:
     )
 
 
+def part_viscous(work: Path, size: int, steps: int, repeat: int) -> None:
+    print(
+        f"## 4. The viscous term's forms, Couette {size}^3, {steps} steps, 1 rank, best of {repeat}\n"
+    )
+    print(f"{'form':<40} {'atoms':>7} {'us/atom-step':>13} {'vs Morris':>10}")
+    cases = [
+        ("Morris (AVX2 rows)", None, False),
+        ("Morris, simd no (scalar rows)", None, True),
+        ("bulk_viscosity_ratio 1/3 (mixed 1/3)", 1.0 / 3.0, False),
+        ("bulk_viscosity_ratio 5/3 (central)", 5.0 / 3.0, False),
+    ]
+    base = None
+    for label, ratio, scalar in cases:
+        text = cs.couette_scene(size, steps, bulk_viscosity_ratio=ratio)
+        if scalar:
+            text = re.sub(r"^(pair_style\s+sph/adami .*)$", r"\1 simd no", text, flags=re.M)
+        (work / "in.visc").write_text(text)
+        r = best(
+            lambda: cs.run_lmp(
+                cs.lmp_command(1) + ["-in", "in.visc", "-nocite", "-log", "none"], work
+            ),
+            repeat,
+        )
+        cost = 1e6 / r["rate"]
+        base = base or cost
+        print(f"{label:<40} {r['atoms']:>7} {cost:>13.3f} {cost / base:>10.2f}")
+    print()
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small sizes, a smoke test")
@@ -226,20 +261,29 @@ def main(argv=None) -> int:
     parser.add_argument(
         "--pairs", type=int, default=5, help="pairs of 1- and 2-thread runs in part 1b"
     )
+    parser.add_argument(
+        "--parts", default="1,1b,2,3,4", help="the parts to run, comma-separated (default all)"
+    )
     args = parser.parse_args(argv)
+    parts = set(args.parts.split(","))
     print(f"machine: {cs.machine()}\n")
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
-        if args.quick:
-            part_speed(work, 16, 20, 1)
-            part_threads(work, 16, 20, 1)
-            part_scaling(work, [12, 16, 20], 2e5)
-            part_bodies(work, 20, 10)
-        else:
-            part_speed(work, 30, 200, args.repeat)
-            part_threads(work, 30, 200, args.pairs)
-            part_scaling(work, [20, 30, 45, 65], 4e6)
-            part_bodies(work, 30, 100)
+        quick = args.quick
+        if "1" in parts:
+            part_speed(work, 16 if quick else 30, 20 if quick else 200, 1 if quick else args.repeat)
+        if "1b" in parts:
+            part_threads(
+                work, 16 if quick else 30, 20 if quick else 200, 1 if quick else args.pairs
+            )
+        if "2" in parts:
+            part_scaling(work, [12, 16, 20] if quick else [20, 30, 45, 65], 2e5 if quick else 4e6)
+        if "3" in parts:
+            part_bodies(work, 20 if quick else 30, 10 if quick else 100)
+        if "4" in parts:
+            part_viscous(
+                work, 16 if quick else 30, 20 if quick else 200, 1 if quick else args.repeat
+            )
     return 0
 
 

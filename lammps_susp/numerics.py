@@ -86,8 +86,8 @@ class Numerics:
     mass: float  #: mass of every particle [kg]
     rest_density: float  #: rho0 [kg/m^3]
     viscosity: float  #: mu [Pa s]
-    #: the pair style's mu [Pa s]: mu over the lattice's Laplacian factor (see the module's
-    #: docstring)
+    #: the pair style's mu [Pa s]: mu over the viscous term's lattice factor (see the
+    #: module's docstring)
     pair_viscosity: float
     #: beta of the viscous term, 1 - beta Morris + beta central (viscous_central_part)
     viscous_central_part: float

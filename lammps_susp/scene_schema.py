@@ -404,7 +404,8 @@ class FluidTable(Table):
         default_text="-1/3: the Morris term alone",
         notes="the viscous term is 1 - beta times the Morris term plus beta times its central "
         "form, beta = (zeta/mu + 1/3)/2 (pair keyword viscous mixed beta; 5/3: the central "
-        "form alone); the time step's viscous limit is 1 + 2 beta times shorter",
+        "form alone); the time step's viscous limit is shorter by the blend's largest rate on the "
+        "lattice over the Morris term's (1.49 at 1/3)",
         reasons={
             "greater_than_equal": "-1/3 is the Morris term alone",
             "less_than_equal": "5/3 is the central form alone",
