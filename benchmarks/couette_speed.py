@@ -17,7 +17,6 @@ Our scene is rendered by lammps-susp itself (walls of 4 layers, the built-in has
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import os
 import platform
 import re
@@ -138,15 +137,16 @@ def couette_scene(
                 "viscosity": 1000.0 * nu,
                 "sound_speed": c,
                 "initial_velocity": "couette",
+                **(
+                    {"bulk_viscosity_ratio": bulk_viscosity_ratio}
+                    if bulk_viscosity_ratio is not None
+                    else {}
+                ),
             },
             "walls": {"speed": u},
             "run": {"end_time": steps * dt, "dt": dt, "output_interval": steps * dt},
         }
     )
-    if bulk_viscosity_ratio is not None:
-        scene = dataclasses.replace(
-            scene, fluid=dataclasses.replace(scene.fluid, bulk_viscosity_ratio=bulk_viscosity_ratio)
-        )
     text = render_input(prepare(scene))
     if skin is not None:
         text = re.sub(

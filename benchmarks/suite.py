@@ -269,21 +269,18 @@ def main(argv=None) -> int:
     print(f"machine: {cs.machine()}\n")
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
-        quick = args.quick
+        # the Couette cases' lattice size, steps and repeats
+        size, steps, repeat = (16, 20, 1) if args.quick else (30, 200, args.repeat)
         if "1" in parts:
-            part_speed(work, 16 if quick else 30, 20 if quick else 200, 1 if quick else args.repeat)
+            part_speed(work, size, steps, repeat)
         if "1b" in parts:
-            part_threads(
-                work, 16 if quick else 30, 20 if quick else 200, 1 if quick else args.pairs
-            )
+            part_threads(work, size, steps, 1 if args.quick else args.pairs)
         if "2" in parts:
-            part_scaling(work, [12, 16, 20] if quick else [20, 30, 45, 65], 2e5 if quick else 4e6)
+            part_scaling(work, *(([12, 16, 20], 2e5) if args.quick else ([20, 30, 45, 65], 4e6)))
         if "3" in parts:
-            part_bodies(work, 20 if quick else 30, 10 if quick else 100)
+            part_bodies(work, *((20, 10) if args.quick else (30, 100)))
         if "4" in parts:
-            part_viscous(
-                work, 16 if quick else 30, 20 if quick else 200, 1 if quick else args.repeat
-            )
+            part_viscous(work, size, steps, repeat)
     return 0
 
 

@@ -162,7 +162,7 @@ def assess(plan: Plan, n_ranks: int = 1, kokkos: str | None = None) -> Report:
     else:
         rep.add("transport pressure", "0 (no transport velocity)", "transport_shift", 0.0)
     beta = num.viscous_central_part
-    zeta = (2.0 * beta - 1.0 / 3.0) * num.viscosity
+    zeta = scene.fluid.bulk_viscosity_ratio * num.viscosity
     rep.add(
         "viscous term",
         "the Morris term (bulk viscosity -mu/3)"

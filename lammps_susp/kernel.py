@@ -90,12 +90,13 @@ def mixed_viscous_lattice_factor(spacing: float, support: float, beta: float) ->
     return (1.0 - beta) * morris + beta * shear
 
 
-def viscous_stiffness(spacing: float, support: float, beta: float) -> float:
+def viscous_stiffness(spacing: float, support: float, beta: float, points: int = 17) -> float:
     """The largest rate of the viscous term 1 - beta Morris + beta central on the sc lattice
     over the Morris term's: the largest eigenvalue over wave vectors k and polarisations of
     its symbol, ``(1 - beta) 2 S(k) I + beta 10 T(k)`` with ``S(k) = sum_j F_j (1 - cos k.x_j)``,
-    ``T(k) = sum_j F_j (1 - cos k.x_j) e_j e_j^T``, ``F = -dW/dr / r`` (k on a grid over the
-    Brillouin zone's octant, its edges included: by the lattice's symmetry that covers it). The
+    ``T(k) = sum_j F_j (1 - cos k.x_j) e_j e_j^T``, ``F = -dW/dr / r`` (k on a grid of
+    ``points`` per axis over the Brillouin zone's octant, its edges included: by the lattice's
+    symmetry that covers it). The
     time step's viscous limit is this many times shorter than the Morris term's (1 for beta =
     0; the continuum's longitudinal modes would say 1 + 2 beta)."""
     offsets = lattice_offsets(spacing, support)
@@ -104,7 +105,7 @@ def viscous_stiffness(spacing: float, support: float, beta: float) -> float:
     x, r = offsets[away], r[away]
     f = -dw(r, support) / r
     e = x / r[:, None]
-    grid = np.linspace(0.0, np.pi / spacing, 17)
+    grid = np.linspace(0.0, np.pi / spacing, points)
     k = np.stack(np.meshgrid(grid, grid, grid, indexing="ij"), axis=-1).reshape(-1, 3)
     c = 1.0 - np.cos(k @ x.T)  # (k, j)
     s = c @ f
